@@ -1,0 +1,5 @@
+import sys
+
+from flightfaux.cli import main
+
+sys.exit(main())

@@ -1,0 +1,81 @@
+"""What a controller sees each step, and the gain formulas every controller shares.
+
+A policy is called once per control step with an :class:`Observation` and
+returns the input u.  It owns its state (P, g, an estimate, an internal
+model's state), which ``reset()`` restores, and reports per-step scalars in
+``diagnostics()`` for the sinks.  Full-state policies read ``obs.x``;
+output-feedback policies read only ``obs.y``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flightfaux import riccati
+from flightfaux.control.gains import RiccatiLaw
+
+
+@dataclass(frozen=True)
+class Observation:
+    k: int
+    t: float
+    y: np.ndarray
+    x: np.ndarray | None = None
+    r: np.ndarray | None = None
+    d: np.ndarray | None = None
+
+
+class Policy:
+    """Base of every controller: ``reset()``, ``__call__(obs) -> u``, ``diagnostics()``."""
+
+    laws: tuple[RiccatiLaw, ...] = ()
+
+    def reset(self) -> None:
+        for law in self.laws:
+            law.reset()
+
+    def __call__(self, obs: Observation) -> np.ndarray:  # pragma: no cover - contract
+        raise NotImplementedError(f"{type(self).__name__} must implement __call__")
+
+    def diagnostics(self) -> dict[str, float]:
+        """Scalars of the step just taken: ||P|| per law, and the failure counts."""
+        out: dict[str, float] = {}
+        for name, law in zip(self.law_names, self.laws):
+            out[f"{name}_norm"] = float(np.linalg.norm(law.P, 2)) if law.P is not None else np.nan
+            out[f"{name}_failures"] = float(law.stats.failures)
+        return out
+
+    @property
+    def law_names(self) -> tuple[str, ...]:
+        return tuple("P" if i == 0 else "Q" for i, _ in enumerate(self.laws))
+
+
+def regulator_gain(law: RiccatiLaw, A, B, t: float):
+    """(K, P): K = -R2^-1 B^T P (5.10) in continuous time, -(B^T P B + R2)^-1 B^T P A (5.23) in discrete."""
+    P = law(A, B, t)
+    if law.discrete:
+        return riccati.discrete_gain(P, A, B, law.R2), P
+    return riccati.continuous_gain(P, B, law.R2), P
+
+
+def estimator_gain(law: RiccatiLaw, A, C, t: float):
+    """(F, Q) by duality: F = Q C^T V2^-1 (5.16) or A Q C^T (C Q C^T + V2)^-1 (5.45), (3.76).
+
+    ``law`` carries V1, V2 as its R1, R2 and is fed (A^T, C^T), so Q solves
+    (5.17) / (5.46) / (3.77) with the same solver as the regulator.
+    """
+    Q = law(A.T, C.T, t)
+    if law.discrete:
+        return A @ Q @ C.T @ np.linalg.inv(C @ Q @ C.T + law.R2), Q
+    return Q @ C.T @ np.linalg.inv(law.R2), Q
+
+
+def rk4_linear(M: np.ndarray, c: np.ndarray, x: np.ndarray, dt: float) -> np.ndarray:
+    """One RK4 step of xdot = M x + c with M, c frozen over dt (a sampled compensator)."""
+    k1 = M @ x + c
+    k2 = M @ (x + 0.5 * dt * k1) + c
+    k3 = M @ (x + 0.5 * dt * k2) + c
+    k4 = M @ (x + dt * k3) + c
+    return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)

@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Set up the project's virtual environment (.venv) if needed, then run a task in it.
+
+    python3 tasks.py demo     # the main job: fly the thesis's coordinated turn (or an example)
+    python3 tasks.py test     # the whole test suite
+    python3 tasks.py run ARGS # any flightfaux command, e.g. `run example 5.2`
+
+Needs only Python >= 3.11 with venv and pip; everything else comes from pyproject.toml.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
+STAMP = VENV / ".flightfaux-installed"
+
+
+def _python() -> Path:
+    return BIN / ("python.exe" if os.name == "nt" else "python")
+
+
+def ensure_env() -> Path:
+    """Create .venv and install the project with its test extra; redo when pyproject changes."""
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()
+    if not _python().exists():
+        print("tasks: creating .venv", flush=True)
+        venv.EnvBuilder(with_pip=True).create(VENV)
+    if not STAMP.exists() or STAMP.read_text() != digest:
+        print("tasks: installing flightfaux and its dependencies into .venv", flush=True)
+        subprocess.run([_python(), "-m", "pip", "install", "-q", "--disable-pip-version-check",
+                        "-e", f"{ROOT}[test]"], check=True)
+        STAMP.write_text(digest)
+    return _python()
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 2
+    task, rest = argv[0], argv[1:]
+    tasks = {
+        "demo": ["-m", "flightfaux", "example", "5.2"],
+        "test": ["-m", "pytest", "-q", *rest] if rest else ["-m", "pytest", "-q"],
+        "run": ["-m", "flightfaux", *rest],
+    }
+    if task not in tasks:
+        print(f"tasks: unknown task {task!r}; choose one of {', '.join(tasks)}", file=sys.stderr)
+        return 2
+    py = ensure_env()
+    return subprocess.run([py, *tasks[task]], cwd=ROOT).returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
