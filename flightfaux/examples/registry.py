@@ -71,7 +71,14 @@ def tracking_variant(traj: Trajectory, R1, tol: float, fraction: float = 0.1, **
 
 def _load_all() -> None:
     # Importing the chapter modules registers their examples.
-    from flightfaux.examples import ch2, ch3, ch4, ch5, ch6  # noqa: F401
+    import importlib
+    import pkgutil
+
+    import flightfaux.examples as pkg
+
+    for info in pkgutil.iter_modules(pkg.__path__):
+        if info.name.startswith("ch"):
+            importlib.import_module(f"{pkg.__name__}.{info.name}")
 
 
 def available() -> dict[str, Example]:

@@ -1,0 +1,1 @@
+"""Sinks: everything that reads a run (files, MAVLink, Rerun, figures) and never changes it."""

@@ -1,0 +1,33 @@
+"""The sink contract: a run hands every sink the same calls, in this order.
+
+    open(meta)              once, before the first sample (meta: scenario, controller, ...)
+    samples(t_s, rows)      a block of rows (2-D array, columns as ``columns``), in time order
+    event(t_s, text, level) something happened (turn entry, saturation, failure, end of run)
+    close(summary)          once, always (also after a failure or Ctrl-C), with the run's summary
+
+Sinks only read.  A sink that fails must not stop the flight: the flight loop
+reports the sink's error once and carries on without it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+
+class Sink:
+    columns: Sequence[str] = ()
+
+    def open(self, meta: dict) -> None:
+        """Called once before the first sample; ``meta['columns']`` names the row layout."""
+        self.columns = tuple(meta["columns"])
+
+    def samples(self, t_s: np.ndarray, rows: np.ndarray) -> None:
+        """A block of telemetry rows (``rows[:, i]`` is column ``columns[i]``)."""
+
+    def event(self, t_s: float, text: str, level: str = "info") -> None:
+        """A discrete event; ``level`` is "info", "warning" or "error"."""
+
+    def close(self, summary: dict) -> None:
+        """Called once at the end, whatever ended the run."""
