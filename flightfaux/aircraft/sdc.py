@@ -1,0 +1,152 @@
+"""The UAV's two SDC models: the inner loop (7.15)-(7.25) and the outer loop (7.26)-(7.30).
+
+Inner loop: x_in = [u v w p q r], u_in = [da de dr thrust_n], d_in = the gravity
+terms (7.25) with D1,in = I6, and xdot_in = A_in(x_in) x_in + B_in(x_in) u_in + d_in.
+
+The entries keep the layout of (7.19)-(7.23) but are re-derived from the exact
+aerodynamics of :mod:`flightfaux.aircraft.eom`, with Vuw = sqrt(u^2 + w^2),
+cos(alpha) = u/Vuw, sin(alpha) = w/Vuw, tan(alpha) = w/u, and the exact
+alpha/w = atan(w/u)/w and beta/v = atan(v/Vuw)/v.  For small angles each entry
+reduces to the printed one (Vuw ~ u ~ V, sin(alpha) ~ tan(alpha) ~ alpha).  Further:
+
+- the pitch row carries the gyroscopic terms c5 p r - c6 (p^2 - r^2) of (7.5)
+  (entries (q, p) = -c6 p and (q, r) = c5 p + c6 r), which the printed (7.22) omits;
+- c8 = ((Jxx - Jyy) Jxx + Jxz^2)/G (the printed (7.24) has -Jxz^2);
+- the thrust column is 1/m, thrust being in newtons;
+- alphadot is replaced by q, as (7.20) and (7.22) do by writing CLq + CLalphadot
+  and Cmq + Cmalphadot.
+
+So A_in x_in + B_in u_in + d_in equals the inner rows of eom.rhs to rounding when
+alphadot = q, and otherwise differs from them by exactly
+eom.alphadot_sensitivity(x_in) * (alphadot - q) (tested).  Defined for u > 0.
+
+Outer loop: x_out = [phi theta psi h], u_out = [u v w p q r] (the inner loop's
+reference), A_out = 0 and B_out(phi, theta) of (7.30), exact for the kinematics
+(7.7)-(7.10); singular at theta = +-90 deg.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from flightfaux.aircraft import eom
+from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.base import PseudoLinearModel
+
+INNER_STATE_NAMES = ("u_mps", "v_mps", "w_mps", "p_rps", "q_rps", "r_rps")
+INNER_INPUT_NAMES = ("da_rad", "de_rad", "dr_rad", "thrust_n")
+INNER_DISTURBANCE_NAMES = ("gx_mps2", "gy_mps2", "gz_mps2", "dp_rps2", "dq_rps2", "dr_rps2")
+OUTER_STATE_NAMES = ("phi_rad", "theta_rad", "psi_rad", "h_m")
+
+
+def _atan_ratio(t: float) -> float:
+    """atan(t)/t, continuous at 0 (atan is accurate to full precision for tiny t)."""
+    return math.atan(t) / t if t else 1.0
+
+
+def inner_matrices(params: TacticalUAV, x_in, rho_kgpm3: float) -> tuple[np.ndarray, np.ndarray]:
+    """A_in(x_in) of (7.18)-(7.22) and B_in(x_in) of (7.23), with the changes of the module docstring."""
+    P = params
+    u, v, w, p, q, r = (float(s) for s in x_in[:6])
+    if not u > 0.0:
+        raise ValueError(f"inner_matrices: the SDC needs forward flight, u > 0; got u = {u} m/s")
+    Vuw = math.sqrt(u * u + w * w)
+    V2 = Vuw * Vuw + v * v
+    qS = 0.5 * rho_kgpm3 * V2 * P.wing_area_m2
+    alpha = math.atan2(w, u)
+    ca, sa, ta = u / Vuw, w / Vuw, w / u
+    alpha_per_w_u = _atan_ratio(ta)            # alpha = alpha_per_w_u * w / u
+    beta_per_v = _atan_ratio(v / Vuw) / Vuw    # beta = beta_per_v * v
+    m, b, c, bh, ch = P.mass_kg, P.span_m, P.chord_m, P.b_over_2u0_s, P.c_over_2u0_s
+    c1, c2, c3, c4, c5, c6, c7, c8, c9 = P.inertia_constants
+    kF = qS / (m * Vuw)
+    qSm, qSb, qSc = qS / m, qS * b, qS * c
+    CLqa = P.CL_q + P.CL_alphadot
+
+    A = np.zeros((6, 6))
+    A[0, 0] = -kF * (P.CD0 + P.CD_alpha * alpha)
+    A[0, 2] = kF * (P.CL0 + P.CL_alpha * alpha)
+    A[0, 4] = qSm * ch * CLqa * sa - w
+    A[0, 5] = v
+    A[1, 1] = qSm * P.CY_beta * beta_per_v
+    A[1, 3] = qSm * bh * P.CY_p + w
+    A[1, 5] = qSm * bh * P.CY_r - u
+    A[2, 0] = -kF * (P.CD0 * ta + P.CL0)
+    A[2, 2] = -kF * (P.CD_alpha * alpha + P.CL_alpha * alpha_per_w_u)
+    A[2, 3] = -v
+    A[2, 4] = -qSm * ch * CLqa * ca + u
+    A[3, 1] = qSb * (c3 * P.Cl_beta + c4 * P.Cn_beta) * beta_per_v
+    A[3, 3] = qSb * bh * (c3 * P.Cl_p + c4 * P.Cn_p) + c2 * q
+    A[3, 5] = qSb * bh * (c3 * P.Cl_r + c4 * P.Cn_r) + c1 * q
+    A[4, 0] = qSc * c7 * P.Cm0 / u
+    A[4, 2] = qSc * c7 * P.Cm_alpha * alpha_per_w_u / u
+    A[4, 3] = -c6 * p
+    A[4, 4] = qSc * c7 * ch * (P.Cm_q + P.Cm_alphadot)
+    A[4, 5] = c5 * p + c6 * r
+    A[5, 1] = qSb * (c4 * P.Cl_beta + c9 * P.Cn_beta) * beta_per_v
+    A[5, 3] = qSb * bh * (c4 * P.Cl_p + c9 * P.Cn_p) + c8 * q
+    A[5, 5] = qSb * bh * (c4 * P.Cl_r + c9 * P.Cn_r) - c2 * q
+
+    B = np.zeros((6, 4))
+    B[0, 1] = qSm * (P.CL_de * sa - P.CD_de * ca)
+    B[0, 3] = 1.0 / m
+    B[1, 0] = qSm * P.CY_da
+    B[1, 2] = qSm * P.CY_dr
+    B[2, 1] = -qSm * (P.CL_de * ca + P.CD_de * sa)
+    B[3, 0] = qSb * (c3 * P.Cl_da + c4 * P.Cn_da)
+    B[3, 2] = qSb * (c3 * P.Cl_dr + c4 * P.Cn_dr)
+    B[4, 1] = qSc * c7 * P.Cm_de
+    B[5, 0] = qSb * (c4 * P.Cl_da + c9 * P.Cn_da)
+    B[5, 2] = qSb * (c4 * P.Cl_dr + c9 * P.Cn_dr)
+    return A, B
+
+
+def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarray:
+    """d_in of (7.25): [-g sin(theta), g cos(theta) sin(phi), g cos(theta) cos(phi), 0, 0, 0]."""
+    return np.concatenate([eom.gravity_body_mps2(params.g_mps2, phi, theta), np.zeros(3)])
+
+
+def outer_B(phi: float, theta: float) -> np.ndarray:
+    """B_out(phi, theta) of (7.30), 4 x 6."""
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    return np.array([[0.0, 0.0, 0.0, 1.0, st / ct * sf, st / ct * cf],
+                     [0.0, 0.0, 0.0, 0.0, cf, -sf],
+                     [0.0, 0.0, 0.0, 0.0, sf / ct, cf / ct],
+                     [st, -sf * ct, -cf * ct, 0.0, 0.0, 0.0]])
+
+
+def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
+    """The inner-loop model (7.17) at air density ``rho_kgpm3``; H_in = I6.
+
+    f is eom.dynamics with the gravity taken from d_in (and d_in[3:] added to the
+    rate rows, so that D1,in = I6 holds for any d_in).  The SDC "A" is not listed
+    as exact: it replaces alphadot by q (see the module docstring).
+    """
+    if not rho_kgpm3 > 0:
+        raise ValueError(f"inner_model: rho_kgpm3 must be positive, got {rho_kgpm3}")
+
+    def f(x, u, d, t):
+        xdot = eom.dynamics(params, x, u, rho_kgpm3, d[:3])
+        xdot[3:] += d[3:]
+        return xdot
+
+    return PseudoLinearModel(
+        name="tactical_uav_inner", f=f,
+        sdc={"A": lambda x, t=0.0: inner_matrices(params, x, rho_kgpm3)[0]},
+        input_matrix=lambda x, t=0.0: inner_matrices(params, x, rho_kgpm3)[1],
+        disturbance_matrix=np.eye(6), H=np.eye(6),
+        state_names=INNER_STATE_NAMES, input_names=INNER_INPUT_NAMES,
+        disturbance_names=INNER_DISTURBANCE_NAMES, params={"rho_kgpm3": float(rho_kgpm3)})
+
+
+def outer_model() -> PseudoLinearModel:
+    """The outer-loop model (7.28): A_out = 0 (7.29), B_out(x_out) (7.30), H_out = I4, exact."""
+    def f(x, u, d, t):
+        return eom.kinematics(np.concatenate([u, x[:2]]))
+
+    return PseudoLinearModel(
+        name="tactical_uav_outer", f=f, sdc={"A": lambda x, t=0.0: np.zeros((4, 4))},
+        input_matrix=lambda x, t=0.0: outer_B(x[0], x[1]), H=np.eye(4),
+        state_names=OUTER_STATE_NAMES, input_names=INNER_STATE_NAMES, exact={"A"})
