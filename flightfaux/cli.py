@@ -48,6 +48,45 @@ def _example(args) -> int:
     return 0
 
 
+def _fly(args) -> int:
+    from flightfaux import scenarios
+
+    try:
+        scenario = scenarios.load(args.scenario).with_overrides(
+            controller=args.controller, atmosphere=args.atmosphere, duration_s=args.duration,
+            seed=args.seed)
+    except scenarios.ScenarioError as exc:
+        raise UsageError(f"flightfaux fly: {exc}") from None
+    from flightfaux.flight import fly
+    from flightfaux.telemetry.flight_figures import write_flight_figures
+    from flightfaux.telemetry.replay import read_telemetry
+
+    out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
+          f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}")
+    summary = fly(scenario, out)
+    if not args.no_figures:
+        _, rows = read_telemetry(out / "telemetry.csv")
+        if len(rows):
+            write_flight_figures(rows, out, f"{scenario.controller.kind.upper()}")
+    _print_summary(summary)
+    return 0 if summary["completed"] else 1
+
+
+def _print_summary(s: dict) -> None:
+    def fmt(v, spec):
+        return "n/a" if v is None else format(v, spec)
+
+    state = "completed" if s["completed"] else f"ended early: {s['failure']}"
+    print(f"  {state}; from t = {s['settle_s']:g} s: max |h - h_cmd| "
+          f"{fmt(s['altitude_error_max_m'], '.2f')} m (rms {fmt(s['altitude_error_rms_m'], '.2f')}), "
+          f"max |beta| {fmt(s['sideslip_max_deg'], '.2f')} deg, bank error rms "
+          f"{fmt(s['bank_error_rms_deg'], '.2f')} deg, turn radius {fmt(s['turn_radius_m'], '.1f')} m "
+          f"(command {fmt(s['radius_cmd_m'], 'g')}), saturated {100 * s['saturation_fraction']:.1f} %")
+    print(f"  wall time {s['wall_time_s']:.1f} s ({fmt(s['realtime_factor'], '.1f')}x real time)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="flightfaux", description=(
         "Faux-Riccati (SDRE and FPRE) control of nonlinear and time-varying systems: "
@@ -60,6 +99,21 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--list", action="store_true", help="list the examples and exit")
     ex.add_argument("--out", metavar="DIR", help="output folder (default out/example-ID)")
     ex.set_defaults(func=_example)
+
+    fl = sub.add_parser("fly", help="fly a scenario in JSBSim with the dual-loop SDRE/FPRE autopilot",
+                        description="Fly a scenario (a name in scenarios/ or a TOML file). Writes "
+                                    "telemetry.csv, summary.json and figures like the thesis's "
+                                    "Figs. 7.3-7.19 to --out. Exit code 0 when the flight "
+                                    "completed, 1 when it ended early, 2 on bad input.")
+    fl.add_argument("scenario", help="scenario name (e.g. coordinated-turn) or path to a .toml file")
+    fl.add_argument("--controller", choices=("sdre", "fpre"), help="override [controller] kind")
+    fl.add_argument("--atmosphere", choices=("uniform", "turbulent"),
+                    help="override [atmosphere] kind")
+    fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")
+    fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
+    fl.add_argument("--out", metavar="DIR", help="output folder (default out/SCENARIO-CONTROLLER)")
+    fl.add_argument("--no-figures", action="store_true", help="write no PNG figures")
+    fl.set_defaults(func=_fly)
     return p
 
 

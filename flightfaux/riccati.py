@@ -77,13 +77,50 @@ def _validated(P, closed_loop_eigs, stable, what: str) -> np.ndarray:
     return _sym(P)
 
 
+CARE_TOL = 1e-9  # relative residual accepted from the fast path before falling back to scipy
+
+
+def _care_hamiltonian(A, S, R1):
+    """P from the stable eigenvectors of the Hamiltonian [[A, -S], [-R1, -A^T]], or None.
+
+    Small dense problems (the aircraft's 6x6 and 4x4) cost one 2n x 2n eigen-
+    decomposition here, an order of magnitude less than scipy's ordered-QZ
+    solver; ``None`` means this path cannot vouch for its answer.
+    """
+    n = A.shape[0]
+    w, V = np.linalg.eig(np.block([[A, -S], [-R1, -A.T]]))
+    scale = max(np.abs(w).max(), 1.0)
+    if np.any(np.abs(w.real) <= 1e-10 * scale):
+        raise RiccatiError("CARE has no stabilising solution: the Hamiltonian has eigenvalues "
+                           "on the imaginary axis (an uncontrollable or unobservable mode there)")
+    stable = w.real < 0
+    if stable.sum() != n:
+        return None
+    X1, X2 = V[:n, stable], V[n:, stable]
+    try:
+        P = np.linalg.solve(X1.T, X2.T).T
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(P)) or np.abs(P.imag).max() > 1e-8 * max(np.abs(P).max(), 1.0):
+        return None
+    return _sym(P.real), w[stable]
+
+
 def care(A, B, R1, R2) -> np.ndarray:
     """Stabilising solution P of the CARE A^T P + P A - P S P + R1 = 0, (2.10), (5.11).
 
+    Tries the Hamiltonian eigenvector solution first and accepts it when its
+    relative residual is below CARE_TOL; otherwise uses scipy's Schur solver.
     Raises RiccatiError where (A, B) is not stabilisable at this point or the
     Hamiltonian has eigenvalues on the imaginary axis.
     """
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
+    S = B @ np.linalg.solve(R2, B.T)
+    fast = _care_hamiltonian(A, S, R1)
+    if fast is not None:
+        P, eigs = fast
+        if care_residual(P, A, B, R1, R2) <= CARE_TOL:
+            return P
     try:
         P = sla.solve_continuous_are(A, B, R1, R2)
     except (np.linalg.LinAlgError, ValueError) as exc:
@@ -108,20 +145,30 @@ def riccati_rhs(P, A, S, R1) -> np.ndarray:
     return A.T @ P + P @ A - P @ S @ P + R1
 
 
-def fpre_continuous_step(P, A, S, R1, dt: float) -> np.ndarray:
-    """One RK4 step of the forward Riccati equation (2.46) with A, S frozen over dt.
+RK4_STABLE_STEP = 1.5  # |lambda| h kept below this; RK4's real-axis stability limit is 2.78
 
-    Raises RiccatiError if the solution leaves the finite numbers (finite escape).
+
+def fpre_continuous_step(P, A, S, R1, dt: float) -> np.ndarray:
+    """Integrate the forward Riccati equation (2.46) over dt with A, S frozen (RK4).
+
+    The equation's linearisation has the eigenvalues lambda_i + lambda_j of
+    A - S P; the step is split so that 2 ||A - S P||_inf h stays within RK4's
+    stability region (a fast closed loop would otherwise make P blow up
+    numerically rather than physically).  Raises RiccatiError on finite escape.
     """
-    with np.errstate(over="ignore", invalid="ignore"):  # escape is detected just below
-        k1 = riccati_rhs(P, A, S, R1)
-        k2 = riccati_rhs(P + 0.5 * dt * k1, A, S, R1)
-        k3 = riccati_rhs(P + 0.5 * dt * k2, A, S, R1)
-        k4 = riccati_rhs(P + dt * k3, A, S, R1)
-        Pn = _sym(P + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
-    if not np.all(np.isfinite(Pn)):
+    with np.errstate(over="ignore", invalid="ignore"):  # escape is detected below
+        rate = 2.0 * np.linalg.norm(A - S @ P, np.inf)
+        n = max(1, int(np.ceil(rate * dt / RK4_STABLE_STEP))) if np.isfinite(rate) else 1
+        h = dt / n
+        for _ in range(n):
+            k1 = riccati_rhs(P, A, S, R1)
+            k2 = riccati_rhs(P + 0.5 * h * k1, A, S, R1)
+            k3 = riccati_rhs(P + 0.5 * h * k2, A, S, R1)
+            k4 = riccati_rhs(P + h * k3, A, S, R1)
+            P = _sym(P + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
+    if not np.all(np.isfinite(P)):
         raise RiccatiError("forward Riccati solution is no longer finite (finite escape)")
-    return Pn
+    return P
 
 
 def fpre_discrete_step(P, A, B, R1, R2) -> np.ndarray:

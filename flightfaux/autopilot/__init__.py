@@ -1,0 +1,1 @@
+"""The dual-loop SDRE/FPRE tracking autopilot of thesis Chapter 7."""
