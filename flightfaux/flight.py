@@ -59,23 +59,31 @@ def fit_circle_radius_m(north_m: np.ndarray, east_m: np.ndarray) -> float:
 
 
 class _Metrics:
-    """Errors over every control step after the settle time."""
+    """Errors over every control step after the settle time.
 
-    def __init__(self, settle_s: float):
-        self.settle_s = settle_s
+    The turn radius is fitted to the air-relative track (ground track minus the
+    integrated wind): the radius the autopilot flies; in wind the ground track of a
+    steady turn is a trochoid, not a circle.
+    """
+
+    def __init__(self, settle_s: float, dt: float):
+        self.settle_s, self.dt = settle_s, dt
         self.h_err, self.beta, self.bank_err, self.north, self.east = [], [], [], [], []
         self.steps = 0
         self.saturated = 0
+        self.drift_n = self.drift_e = 0.0
 
     def add(self, t, s, r_out, saturated):
         self.steps += 1
         self.saturated += saturated
+        self.drift_n += s[S.wind_north_mps] * self.dt
+        self.drift_e += s[S.wind_east_mps] * self.dt
         if t >= self.settle_s:
             self.h_err.append(s[S.h_m] - r_out[3])
             self.beta.append(s[S.beta_rad])
             self.bank_err.append(s[S.phi] - r_out[0])
-            self.north.append(s[S.north_m])
-            self.east.append(s[S.east_m])
+            self.north.append(s[S.north_m] - self.drift_n)
+            self.east.append(s[S.east_m] - self.drift_e)
 
     def summary(self, turning: bool) -> dict:
         def stat(values, fn):
@@ -143,7 +151,7 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
             "duration_s": f.duration_s, "telemetry_hz": f.telemetry_hz}
     live = _SinkSet(all_sinks, meta)
 
-    metrics = _Metrics(scenario.settle_s)
+    metrics = _Metrics(scenario.settle_s, dt)
     block: list[np.ndarray] = []
     block_len = max(1, int(BLOCK_S * CONTROL_HZ / sample_every))
     failure = None

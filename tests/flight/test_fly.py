@@ -1,0 +1,107 @@
+"""Short flights in JSBSim with each controller, against the issue's bounds.
+
+Each flight is 30 s of sim time (the turn starts at 2 s, metrics from 15 s):
+about 4-8 s of wall time each.  The full 120 s flights are in benchmarks/.
+"""
+
+import json
+import math
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from flightfaux import scenarios
+from flightfaux.flight import fit_circle_radius_m, fly
+from flightfaux.telemetry.columns import FLIGHT_COLUMNS
+from flightfaux.telemetry.replay import read_telemetry
+
+
+def short(name, controller, **atmosphere):
+    s = scenarios.load(name)
+    s = replace(s, flight=replace(s.flight, duration_s=30.0, settle_s=15.0),
+                maneuver=replace(s.maneuver, start_s=2.0),
+                controller=replace(s.controller, kind=controller),
+                atmosphere=replace(s.atmosphere, **atmosphere))
+    scenarios.validate(s)
+    return s
+
+
+@pytest.mark.parametrize("controller", ["sdre", "fpre"])
+def test_uniform_air_meets_the_bounds(controller, tmp_path):
+    s = fly(short("coordinated-turn", controller), tmp_path)
+    assert s["completed"], s["failure"]
+    assert s["altitude_error_max_m"] <= 5.0
+    assert s["sideslip_max_deg"] <= 2.0
+    assert s["bank_error_rms_deg"] <= 2.0
+    assert abs(s["turn_radius_m"] - 200.0) <= 0.10 * 200.0
+    assert s["saturation_fraction"] == 0.0
+    cols, rows = read_telemetry(tmp_path / "telemetry.csv")
+    assert cols == FLIGHT_COLUMNS
+    # 20 Hz telemetry over 30 s; surfaces and thrust inside their limits.
+    assert rows.shape[0] == 600
+    lim = math.radians(25.0)
+    assert np.abs(rows[:, cols.index("aileron_rad"):cols.index("rudder_rad") + 1]).max() <= lim
+    assert 0 <= rows[:, cols.index("thrust_n")].min() and rows[:, cols.index("thrust_n")].max() <= 350
+    assert json.loads((tmp_path / "summary.json").read_text())["completed"] is True
+
+
+@pytest.mark.parametrize("controller", ["sdre", "fpre"])
+def test_light_turbulence_meets_the_bounds(controller, tmp_path):
+    s = fly(short("coordinated-turn-turbulent", controller), tmp_path)
+    assert s["completed"], s["failure"]
+    assert s["altitude_error_max_m"] <= 15.0
+    assert s["altitude_error_rms_m"] <= 5.0
+    assert s["sideslip_max_deg"] <= 6.0
+    assert abs(s["turn_radius_m"] - 200.0) <= 0.20 * 200.0
+    _, rows = read_telemetry(tmp_path / "telemetry.csv")
+    wind = rows[:, FLIGHT_COLUMNS.index("wind_north_mps")]
+    assert np.std(wind) > 0.3  # the turbulence is really there
+
+
+def test_same_seed_same_telemetry_other_seed_other_telemetry(tmp_path):
+    runs = {}
+    for label, seed in (("a", 7), ("b", 7), ("c", 8)):
+        s = short("coordinated-turn-turbulent", "sdre", seed=seed)
+        s = replace(s, flight=replace(s.flight, duration_s=8.0, settle_s=4.0))
+        fly(s, tmp_path / label)
+        runs[label] = (tmp_path / label / "telemetry.csv").read_text()
+    assert runs["a"] == runs["b"]
+    assert runs["a"] != runs["c"]
+
+
+def test_circle_fit_recovers_a_radius():
+    th = np.linspace(0, 5, 200)
+    assert fit_circle_radius_m(300 * np.cos(th) + 10, 300 * np.sin(th) - 4) == pytest.approx(300)
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "flightfaux", *args], capture_output=True,
+                          text=True, timeout=60)
+
+
+@pytest.mark.parametrize("body,needle", [
+    ("[flight]\nairspeed_mps = 10\n", "airspeed_mps"),
+    ("[flight]\nairspeed_mps = 90\n", "airspeed_mps"),
+    ("[maneuver]\nradius_m = 0\n", "radius_m"),
+    ("[maneuver]\nradius_m = 100\n[flight]\nairspeed_mps = 60\n", "bank"),
+    ("[flight]\nwingspan = 3\n", "wingspan"),
+    ("[flight]\nduration_s = \"long\"\n", "duration_s"),
+    ("[atmosphere]\nseverity = \"extreme\"\n", "severity"),
+])
+def test_bad_scenarios_are_refused_in_one_line(tmp_path, body, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    r = run_cli("fly", str(path), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_scenario_and_bad_option_exit_2():
+    for args in (["fly", "no-such-scenario"], ["fly", "coordinated-turn", "--controller", "pid"]):
+        r = run_cli(*args)
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
