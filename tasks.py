@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Set up the project's virtual environment (.venv) if needed, then run a task in it.
 
-    python3 tasks.py demo     # the main job: fly the thesis's coordinated turn (or an example)
+    python3 tasks.py demo     # the main job: fly the thesis's coordinated turn
     python3 tasks.py test     # the whole test suite
     python3 tasks.py run ARGS # any flightfaux command, e.g. `run example 5.2`
 
@@ -47,7 +47,7 @@ def main(argv: list[str]) -> int:
         return 0 if argv else 2
     task, rest = argv[0], argv[1:]
     tasks = {
-        "demo": ["-m", "flightfaux", "example", "5.2"],
+        "demo": ["-m", "flightfaux", "fly", "coordinated-turn", *rest],
         "test": ["-m", "pytest", "-q", *rest] if rest else ["-m", "pytest", "-q"],
         "run": ["-m", "flightfaux", *rest],
     }
