@@ -21,6 +21,7 @@ ROOT = Path(__file__).resolve().parent
 VENV = ROOT / ".venv"
 BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 STAMP = VENV / ".flightfaux-installed"
+MAVPROXY = "MAVProxy==1.8.75"
 
 
 def _python() -> Path:
@@ -29,14 +30,16 @@ def _python() -> Path:
 
 def ensure_env() -> Path:
     """Create .venv and install the project with its test extra; redo when pyproject changes."""
-    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()
+    digest = hashlib.sha256((ROOT / "pyproject.toml").read_bytes() + MAVPROXY.encode()).hexdigest()
     if not _python().exists():
         print("tasks: creating .venv", flush=True)
         venv.EnvBuilder(with_pip=True).create(VENV)
     if not STAMP.exists() or STAMP.read_text() != digest:
         print("tasks: installing flightfaux and its dependencies into .venv", flush=True)
-        subprocess.run([_python(), "-m", "pip", "install", "-q", "--disable-pip-version-check",
-                        "-e", f"{ROOT}[test]"], check=True)
+        pip = [_python(), "-m", "pip", "install", "-q", "--disable-pip-version-check"]
+        subprocess.run([*pip, "-e", f"{ROOT}[test]"], check=True)
+        # A real headless ground station for the MAVLink tests, without its GUI stack.
+        subprocess.run([*pip, "--no-deps", MAVPROXY], check=True)
         STAMP.write_text(digest)
     return _python()
 

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 EXIT_USAGE = 2
+DEFAULT_MAVLINK = "udpout:127.0.0.1:14550"
 
 
 class UsageError(Exception):
@@ -37,7 +38,13 @@ def _example(args) -> int:
         raise UsageError(f"flightfaux example: unknown example {args.id!r}; "
                          f"known: {', '.join(examples)}")
     out = Path(args.out or f"out/example-{args.id}")
-    summary = run_example(args.id, out)
+    if args.rerun is not None:
+        from flightfaux.telemetry.rerun_sink import validate_target
+        try:
+            validate_target(args.rerun)
+        except ValueError as exc:
+            raise UsageError(f"flightfaux example: {exc}") from None
+    summary = run_example(args.id, out, rerun=args.rerun)
     for name, v in summary["variants"].items():
         status = "converged" if v["converged"] else "did not converge"
         print(f"  {name:<16} {status:<17} final error {v['final_error']:.3g}  "
@@ -61,17 +68,56 @@ def _fly(args) -> int:
     from flightfaux.telemetry.flight_figures import write_flight_figures
     from flightfaux.telemetry.replay import read_telemetry
 
+    from flightfaux.telemetry.progress import Progress
+    from flightfaux.telemetry.replay import live_sinks
+
+    sinks = _live_sinks(live_sinks, args)
     out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
     out.mkdir(parents=True, exist_ok=True)
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
-          f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}")
-    summary = fly(scenario, out)
+          f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
+    with Progress("fly") as bar:
+        summary = fly(scenario, out, sinks=sinks, progress=bar)
     if not args.no_figures:
         _, rows = read_telemetry(out / "telemetry.csv")
         if len(rows):
             write_flight_figures(rows, out, f"{scenario.controller.kind.upper()}")
     _print_summary(summary)
     return 0 if summary["completed"] else 1
+
+
+def _live_sinks(factory, args):
+    """MAVLink / Rerun sinks from the options; a malformed URL or target is a usage error."""
+    try:
+        return factory(args.mavlink, args.realtime, args.rerun)
+    except ValueError as exc:
+        raise UsageError(f"flightfaux {args.command}: {exc}") from None
+
+
+def _replay(args) -> int:
+    from flightfaux.telemetry.replay import replay
+
+    if args.mavlink is None and args.rerun is None:
+        raise UsageError("flightfaux replay: give --mavlink [URL], --rerun TARGET, or both")
+    try:
+        n = replay(args.run_dir, mavlink_url=args.mavlink, realtime=args.realtime,
+                   rerun_target=args.rerun)
+    except ValueError as exc:
+        raise UsageError(f"flightfaux replay: {exc}") from None
+    print(f"replayed {n} telemetry rows from {args.run_dir}")
+    return 0
+
+
+def _add_live_options(p, what: str) -> None:
+    p.add_argument("--mavlink", nargs="?", const=DEFAULT_MAVLINK, metavar="URL",
+                   help=f"stream {what} over MAVLink 2 (pymavlink connection string: udpout:HOST:PORT, "
+                        f"tcpin:0.0.0.0:PORT, tcp:HOST:PORT or a serial device; default "
+                        f"{DEFAULT_MAVLINK}, where QGroundControl and MAVProxy listen)")
+    p.add_argument("--realtime", action="store_true",
+                   help="pace the run to the wall clock so a ground station shows it live")
+    p.add_argument("--rerun", metavar="TARGET",
+                   help="Rerun recording: a .rrd path, 'spawn' (open the viewer) or a viewer URL "
+                        "(rerun+http://HOST:PORT/proxy)")
 
 
 def _print_summary(s: dict) -> None:
@@ -98,6 +144,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("id", nargs="?", help="example number as in the thesis, e.g. 2.5 or 6.10")
     ex.add_argument("--list", action="store_true", help="list the examples and exit")
     ex.add_argument("--out", metavar="DIR", help="output folder (default out/example-ID)")
+    ex.add_argument("--rerun", metavar="TARGET",
+                    help="also write each variant's states, inputs and errors to Rerun: a .rrd "
+                         "path, 'spawn' or a viewer URL")
     ex.set_defaults(func=_example)
 
     fl = sub.add_parser("fly", help="fly a scenario in JSBSim with the dual-loop SDRE/FPRE autopilot",
@@ -113,7 +162,16 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
     fl.add_argument("--out", metavar="DIR", help="output folder (default out/SCENARIO-CONTROLLER)")
     fl.add_argument("--no-figures", action="store_true", help="write no PNG figures")
+    _add_live_options(fl, "the flight")
     fl.set_defaults(func=_fly)
+
+    rp = sub.add_parser("replay", help="stream a finished run to a ground station or re-create its "
+                                       "Rerun recording",
+                        description="Replay DIR/telemetry.csv (and the events in DIR/summary.json) "
+                                    "through the same sinks as a live flight.")
+    rp.add_argument("run_dir", metavar="DIR", help="a folder written by flightfaux fly")
+    _add_live_options(rp, "the recorded flight")
+    rp.set_defaults(func=_replay)
     return p
 
 

@@ -28,7 +28,7 @@ from flightfaux.riccati import RiccatiError
 from flightfaux.scenarios import Scenario
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS, INDEX
 from flightfaux.telemetry.csv_sink import CsvSink
-from flightfaux.telemetry.sink import Sink
+from flightfaux.telemetry.sink import Sink, SinkSet
 
 CONTROL_HZ = 120.0
 DEPARTURE_BANK_RAD = math.radians(80.0)
@@ -149,13 +149,19 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
                        **{f"R1_out_{i}": v for i, v in enumerate(weights.R1_out)},
                        **{f"R2_out_{i}": v for i, v in enumerate(weights.R2_out)}},
             "duration_s": f.duration_s, "telemetry_hz": f.telemetry_hz}
-    live = _SinkSet(all_sinks, meta)
+    live = SinkSet(all_sinks)
+    live.open(meta)
+    events: list[dict] = []
+
+    def event(t_s: float, text: str, level: str = "info") -> None:
+        events.append({"t_s": t_s, "text": text, "level": level})
+        live.event(t_s, text, level)
 
     metrics = _Metrics(scenario.settle_s, dt)
     block: list[np.ndarray] = []
     block_len = max(1, int(BLOCK_S * CONTROL_HZ / sample_every))
     failure = None
-    was_saturated = False
+    last_saturated_t = -math.inf
     t_fail = None
     wall0 = time.perf_counter()
     k = 0
@@ -168,22 +174,23 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
                 failure, t_fail = why, t
                 break
             if turning and k == int(round(m.start_s * CONTROL_HZ)):
-                live.event(t, f"turn entry: {m.direction}, radius {m.radius_m:g} m, "
+                event(t, f"turn entry: {m.direction}, radius {m.radius_m:g} m, "
                               f"bank {math.degrees(abs(cmd.bank_rad)):.0f} deg")
             r_out = cmd.r_out[k]
             controls, r_in, saturated = autopilot(
                 k, t, s[X_IN], s[X_OUT], r_out, cmd.u_out_ref[k], cmd.u_in_ref[k],
                 cmd.airspeed_mps[k], s[S.alpha_rad], s[S.beta_rad])
             applied = aircraft.apply(*controls)
-            if saturated and not was_saturated:
-                live.event(t, "control saturated", "warning")
-            was_saturated = saturated
+            if saturated:
+                if t - last_saturated_t > 1.0:  # one event per episode, not per step
+                    event(t, "control saturated", "warning")
+                last_saturated_t = t
             metrics.add(t, s, r_out, saturated)
             if k % sample_every == 0:
                 block.append(_row(s, applied, r_out, r_in, cmd.airspeed_mps[k],
                                   autopilot.diagnostics(), saturated))
                 if len(block) >= block_len:
-                    live.samples(np.array(block))
+                    _hand_over(live, block)
                     block = []
                 if progress is not None:
                     progress.update(t, f.duration_s)
@@ -194,7 +201,7 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
         failure, t_fail = "interrupted", k * dt
     finally:
         if block:
-            live.samples(np.array(block))
+            _hand_over(live, block)
         wall = time.perf_counter() - wall0
         flown_s = (k + 1) * dt if failure is None else t_fail
         summary = {
@@ -210,12 +217,17 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
             "weights": asdict(weights),
         }
         if failure is not None:
-            live.event(t_fail, f"failure: {failure}", "error")
-        live.event(flown_s, "end of run")
+            event(t_fail, f"failure: {failure}", "error")
+        summary.update(events=events, limits=meta["limits"], params=meta["params"])
         live.close(summary)
         if out_dir:
             Path(out_dir, "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _hand_over(live: SinkSet, block: list[np.ndarray]) -> None:
+    rows = np.array(block)
+    live.samples(rows[:, INDEX["t_s"]], rows)
 
 
 def _row(s, applied, r_out, r_in, airspeed_cmd, diag, saturated) -> np.ndarray:
@@ -229,37 +241,3 @@ def _row(s, applied, r_out, r_in, airspeed_cmd, diag, saturated) -> np.ndarray:
         row[INDEX[name]] = diag[name]
     row[INDEX["saturated"]] = float(saturated)
     return row
-
-
-class _SinkSet:
-    """Hands every call to every sink; a sink that raises is reported once and dropped."""
-
-    def __init__(self, sinks: list[Sink], meta: dict):
-        self.sinks = []
-        for sink in sinks:
-            if self._call(sink, "open", meta):
-                self.sinks.append(sink)
-
-    def _call(self, sink, name, *args) -> bool:
-        try:
-            getattr(sink, name)(*args)
-            return True
-        except Exception as exc:  # a sink must never stop a flight
-            import sys
-            print(f"flightfaux: {type(sink).__name__}.{name} failed ({exc}); "
-                  "continuing without it", file=sys.stderr)
-            if sink in self.sinks:
-                self.sinks.remove(sink)
-            return False
-
-    def samples(self, rows: np.ndarray) -> None:
-        for sink in list(self.sinks):
-            self._call(sink, "samples", rows[:, INDEX["t_s"]], rows)
-
-    def event(self, t_s: float, text: str, level: str = "info") -> None:
-        for sink in list(self.sinks):
-            self._call(sink, "event", t_s, text, level)
-
-    def close(self, summary: dict) -> None:
-        for sink in list(self.sinks):
-            self._call(sink, "close", summary)

@@ -36,7 +36,7 @@ class TurnTrim:
 
 
 def level_turn_trim(params: TacticalUAV, airspeed_mps: float, phi_rad: float,
-                    rho_kgpm3: float) -> TurnTrim:
+                    rho_kgpm3: float, guess=None) -> TurnTrim:
     """Solve udot = wdot = qdot = 0 of (7.1)-(7.5) for (alpha, de, thrust) in a level turn at bank phi.
 
     The turn rate is psidot = g tan(phi) / V; with zero sideslip and hdot = 0,
@@ -61,8 +61,13 @@ def level_turn_trim(params: TacticalUAV, airspeed_mps: float, phi_rad: float,
         xdot = eom.dynamics(P, x_in, [0.0, de, 0.0, thrust], rho_kgpm3, g, alphadot_rps=0.0)
         return [xdot[0], xdot[2], xdot[4]]
 
-    z, info, ok, msg = fsolve(residual, [0.05, 0.25, 100.0], full_output=True, xtol=1e-12)
-    if ok != 1:
+    if guess is None:  # level flight's lift and pitch balance, small angles
+        qbar_S = 0.5 * rho_kgpm3 * V * V * P.wing_area_m2
+        alpha0 = (P.mass_kg * P.g_mps2 / math.cos(phi_rad) / qbar_S - P.CL0) / P.CL_alpha
+        guess = [alpha0, -(P.Cm0 + P.Cm_alpha * alpha0) / P.Cm_de, 0.1 * P.thrust_max_n]
+    z, info, ok, msg = fsolve(residual, guess, full_output=True, xtol=1e-12)
+    # fsolve may stop short of xtol at the rounding floor; the residual is what counts.
+    if not np.max(np.abs(info["fvec"])) < 1e-8:
         raise ValueError(f"no level-turn trim at {V} m/s and {math.degrees(phi_rad):.0f} deg bank: "
                          f"{msg}")
     alpha, de, thrust = z
@@ -106,7 +111,11 @@ def coordinated_turn(params: TacticalUAV, *, steps: int, dt_s: float, airspeed_m
     psidot = params.g_mps2 * np.tan(phi) / airspeed_mps
     psi = heading_rad + np.concatenate([[0.0], np.cumsum(0.5 * (psidot[1:] + psidot[:-1]) * dt_s)])
     banks, where = np.unique(phi, return_inverse=True)  # the roll-in has few distinct banks
-    trims = [level_turn_trim(params, airspeed_mps, b, rho) for b in banks]
+    trims = [None] * banks.size
+    guess = None
+    for i in np.argsort(np.abs(banks)):  # from level flight outwards, each warm-starting the next
+        trims[i] = level_turn_trim(params, airspeed_mps, banks[i], rho, guess)
+        guess = [trims[i].alpha_rad, trims[i].controls[1], trims[i].controls[3]]
     theta = np.array([tr.theta_rad for tr in trims])[where]
     u_out_ref = np.array([tr.x_in[1:] for tr in trims])[where]
     u_in_ref = np.array([tr.controls for tr in trims])[where]

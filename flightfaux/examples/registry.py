@@ -100,8 +100,11 @@ def _jsonable(value):
     return value
 
 
-def run_example(id: str, out_dir: Path | str) -> dict:
-    """Run Example ``id``, write its PNG figures and summary.json into ``out_dir``; return the summary."""
+def run_example(id: str, out_dir: Path | str, rerun: str | None = None) -> dict:
+    """Run Example ``id``, write its PNG figures and summary.json into ``out_dir``; return the summary.
+
+    ``rerun`` (a .rrd path, "spawn" or a viewer URL) also records every variant's run.
+    """
     examples = available()
     if id not in examples:
         raise KeyError(id)
@@ -120,4 +123,8 @@ def run_example(id: str, out_dir: Path | str) -> dict:
     summary = {"example": ex.id, "title": ex.title, "variants": result.variants,
                "notes": result.notes, "figures": figure_files, **result.extra}
     (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+    if rerun is not None:
+        from flightfaux.telemetry.rerun_sink import log_example
+
+        log_example(result, rerun, ex.id)
     return summary

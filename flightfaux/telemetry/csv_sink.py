@@ -28,7 +28,7 @@ class CsvSink(Sink):
         self._file.flush()
 
     def samples(self, t_s: np.ndarray, rows: np.ndarray) -> None:
-        self._writer.writerows([[f"{v:.9g}" for v in row] for row in rows])
+        self._writer.writerows([[f"{v:.12g}" for v in row] for row in rows])
         self._file.flush()
 
     def close(self, summary: dict) -> None:

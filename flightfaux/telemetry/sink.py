@@ -11,9 +11,12 @@ reports the sink's error once and carries on without it.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 
 import numpy as np
+
+log = logging.getLogger(__name__)
 
 
 class Sink:
@@ -31,3 +34,37 @@ class Sink:
 
     def close(self, summary: dict) -> None:
         """Called once at the end, whatever ended the run."""
+
+
+class SinkSet:
+    """Hands every call to every sink.  One that raises is reported once, closed and
+    dropped; the others carry on (a sink's failure never ends a run)."""
+
+    def __init__(self, sinks):
+        self.sinks = list(sinks)
+
+    def _call(self, method: str, *args) -> None:
+        for sink in list(self.sinks):
+            try:
+                getattr(sink, method)(*args)
+            except Exception as exc:  # reported, never raised: see the class docstring
+                log.error("flightfaux: %s.%s failed (%s); continuing without it",
+                          type(sink).__name__, method, exc)
+                self.sinks.remove(sink)
+                if method != "close":
+                    try:
+                        sink.close({"failure": f"sink failed: {exc}"})
+                    except Exception:  # already reported; closing is best effort
+                        pass
+
+    def open(self, meta: dict) -> None:
+        self._call("open", meta)
+
+    def samples(self, t_s: np.ndarray, rows: np.ndarray) -> None:
+        self._call("samples", t_s, rows)
+
+    def event(self, t_s: float, text: str, level: str = "info") -> None:
+        self._call("event", t_s, text, level)
+
+    def close(self, summary: dict) -> None:
+        self._call("close", summary)

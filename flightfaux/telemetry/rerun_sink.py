@@ -1,0 +1,288 @@
+"""Rerun recordings: a flight as it flies (:class:`RerunSink`) and a thesis example's runs
+(:func:`log_example`).
+
+A flight's recording, on the ``sim_time`` (duration) timeline:
+
+    world                   ViewCoordinates RIGHT_HAND_Z_DOWN: x north, y east, z down (NED)
+    world/track             LineStrips3D, the whole path so far (logged once per flush)
+    world/aircraft          Transform3D per sample: (north, east, -h), attitude as a quaternion
+    world/aircraft/shape    Boxes3D in body axes: fuselage, wing (span 4.3 m), tail (static)
+    plots/...               Scalars in the units of the thesis's figures (m, deg, m/s, deg/s, N),
+                            a command beside its response: plots/altitude/{cmd,actual},
+                            plots/{phi,theta,psi,u,v,w,p,q,r,airspeed}/{cmd,actual},
+                            plots/alpha_beta/{alpha,beta}, plots/surfaces/{aileron,elevator,rudder},
+                            plots/thrust, plots/wind/{north,east,down}
+    controller/...          P_in_norm, P_out_norm, K_in_norm, K_out_norm, riccati_failures, saturated
+    events                  TextLog, one per event()
+
+Samples are buffered and sent in bulk (``send_columns``) every FLUSH_EVERY_S of sim
+time and at close, so a crash loses at most one block.  Each sink has its own
+``rr.RecordingStream``, so runs in one process never mix.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import socket
+from pathlib import Path
+from typing import TYPE_CHECKING
+from urllib.parse import urlsplit
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.telemetry.sink import Sink
+
+if TYPE_CHECKING:
+    from flightfaux.examples.registry import ExampleOutput
+
+log = logging.getLogger(__name__)
+
+APP_ID = "flightfaux"
+FLUSH_EVERY_S = 10.0
+VIEWER_TIMEOUT_S = 1.0   # to reach a viewer's port before connecting (Rerun itself waits 5 s)
+FINISH_TIMEOUT_S = 10.0  # for the last data to reach the file or viewer at close
+TIMELINE = "sim_time"
+DEG = 180.0 / math.pi
+POSE_COLUMNS = ("north_m", "east_m", "h_m", "phi_rad", "theta_rad", "psi_rad")  # what the 3D view needs
+URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
+
+CMD_RGB, ACTUAL_RGB = (230, 120, 30), (30, 110, 220)
+XYZ_RGB = ((220, 60, 60), (60, 170, 60), (60, 90, 220))
+
+
+def _pair(quantity: str, column: str, cmd_column: str, scale: float = 1.0):
+    return ((f"plots/{quantity}/cmd", cmd_column, scale, CMD_RGB),
+            (f"plots/{quantity}/actual", column, scale, ACTUAL_RGB))
+
+
+def _triple(group: str, leaves, columns, scale: float = 1.0):
+    return tuple((f"{group}/{leaf}", col, scale, rgb) for leaf, col, rgb in zip(leaves, columns, XYZ_RGB))
+
+
+# (entity, column, factor to the figures' unit, colour) of every scalar series
+SERIES = (
+    *_pair("altitude", "h_m", "h_cmd_m"),
+    *_pair("phi", "phi_rad", "phi_cmd_rad", DEG), *_pair("theta", "theta_rad", "theta_cmd_rad", DEG),
+    *_pair("psi", "psi_rad", "psi_cmd_rad", DEG),
+    *_pair("u", "u_mps", "u_cmd_mps"), *_pair("v", "v_mps", "v_cmd_mps"), *_pair("w", "w_mps", "w_cmd_mps"),
+    *_pair("p", "p_radps", "p_cmd_radps", DEG), *_pair("q", "q_radps", "q_cmd_radps", DEG),
+    *_pair("r", "r_radps", "r_cmd_radps", DEG),
+    *_pair("airspeed", "airspeed_mps", "airspeed_cmd_mps"),
+    ("plots/alpha_beta/alpha", "alpha_rad", DEG, XYZ_RGB[0]), ("plots/alpha_beta/beta", "beta_rad", DEG, XYZ_RGB[2]),
+    *_triple("plots/surfaces", ("aileron", "elevator", "rudder"), ("aileron_rad", "elevator_rad", "rudder_rad"), DEG),
+    ("plots/thrust", "thrust_n", 1.0, ACTUAL_RGB),
+    *_triple("plots/wind", ("north", "east", "down"), ("wind_north_mps", "wind_east_mps", "wind_down_mps")),
+    *((f"controller/{c}", c, 1.0, rgb) for c, rgb in (
+        ("P_in_norm", XYZ_RGB[0]), ("P_out_norm", XYZ_RGB[1]), ("K_in_norm", XYZ_RGB[2]),
+        ("K_out_norm", CMD_RGB), ("riccati_failures", (120, 120, 120)), ("saturated", (170, 60, 170)))),
+)
+
+LEVELS = {"info": rr.TextLogLevel.INFO, "warning": rr.TextLogLevel.WARN, "error": rr.TextLogLevel.ERROR}
+
+
+def validate_target(target: str) -> str:
+    """A path ending in .rrd, "spawn", or a viewer's gRPC URL (rerun+http://HOST:PORT/proxy)."""
+    if isinstance(target, (str, Path)) and (str(target) == "spawn" or str(target).endswith(".rrd")
+                                            or str(target).startswith(URL_SCHEMES)):
+        return str(target)
+    raise ValueError(f"bad Rerun target {target!r}: expected a file ending in .rrd, 'spawn', "
+                     "or a viewer URL such as rerun+http://127.0.0.1:9876/proxy")
+
+
+def _check_viewer(url: str) -> None:
+    """Fail at once, naming the URL, when nothing listens there (Rerun would block, then drop the data)."""
+    parts = urlsplit(url)
+    if parts.hostname is None or parts.port is None:
+        return
+    try:
+        socket.create_connection((parts.hostname, parts.port), timeout=VIEWER_TIMEOUT_S).close()
+    except OSError as exc:
+        raise ConnectionError(f"no Rerun viewer at {url} ({exc}); start one with `rerun`, "
+                              "or record to a .rrd file") from None
+
+
+def _start(target: str, blueprint: rrb.Blueprint, name: str) -> rr.RecordingStream:
+    rec = rr.RecordingStream(APP_ID)
+    if target == "spawn":
+        rec.spawn(default_blueprint=blueprint)
+    elif target.startswith(URL_SCHEMES):
+        _check_viewer(target)
+        rec.connect_grpc(target, default_blueprint=blueprint)
+    else:
+        Path(target).parent.mkdir(parents=True, exist_ok=True)
+        rec.save(target, default_blueprint=blueprint)
+    rec.send_recording_name(name)
+    return rec
+
+
+def _duration(t_s):
+    """Sim time for Rerun, rounded to its nanoseconds (plain float seconds would be truncated)."""
+    return np.round(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64).astype("timedelta64[ns]")
+
+
+def _finish(rec: rr.RecordingStream) -> None:
+    try:
+        rec.flush(timeout_sec=FINISH_TIMEOUT_S)
+    except RuntimeError as exc:  # a viewer that went away; the flight itself is over and fine
+        log.warning("Rerun: the end of the recording was lost (%s)", exc)
+    rec.disconnect()  # completes the .rrd (its footer) or the viewer stream
+
+
+def quaternion_xyzw(phi, theta, psi) -> np.ndarray:
+    """Unit quaternions (x, y, z, w; Rerun's order) of 3-2-1 Euler angles, body to NED; N x 4."""
+    cf, sf = np.cos(np.asarray(phi) / 2), np.sin(np.asarray(phi) / 2)
+    ct, st = np.cos(np.asarray(theta) / 2), np.sin(np.asarray(theta) / 2)
+    cp, sp = np.cos(np.asarray(psi) / 2), np.sin(np.asarray(psi) / 2)
+    return np.column_stack([sf * ct * cp - cf * st * sp, cf * st * cp + sf * ct * sp,
+                            cf * ct * sp - sf * st * cp, cf * ct * cp + sf * st * sp])
+
+
+def aircraft_shape(uav: TacticalUAV | None = None) -> rr.Boxes3D:
+    """Fuselage, wing and tail as boxes in body axes (x forward, y right, z down), from Table 7.1."""
+    uav = uav or TacticalUAV()
+    L, b, c, d = uav.length_m, uav.span_m, uav.chord_m, uav.fuselage_width_m
+    tail_x = -0.42 * L  # tail surfaces near the aft end; proportions of a typical tactical UAV
+    centers = [(0, 0, 0), (0.05 * L, 0, -0.3 * d), (tail_x, 0, -0.3 * d), (tail_x, 0, -0.3 * d - 0.25 * b / 2)]
+    half_sizes = [(L / 2, d / 2, d / 2), (c / 2, b / 2, 0.02), (0.8 * c / 2, 0.3 * b / 2, 0.015),
+                  (0.8 * c / 2, 0.015, 0.25 * b / 2)]
+    return rr.Boxes3D(centers=centers, half_sizes=half_sizes, colors=[(200, 200, 210), (90, 140, 220),
+                                                                       (90, 140, 220), (220, 90, 60)],
+                      fill_mode="solid")
+
+
+def flight_blueprint() -> rrb.Blueprint:
+    """The 3D world large on the left; altitude, attitude, surfaces + thrust and controller on the right."""
+    ts = rrb.TimeSeriesView
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Vertical(rrb.Spatial3DView(origin="world", name="flight (NED)"),
+                     rrb.TextLogView(origin="events", name="events"), row_shares=[5, 1]),
+        rrb.Vertical(
+            ts(origin="plots/altitude", name="altitude (m)"),
+            rrb.Horizontal(ts(origin="plots/phi", name="phi (deg)"), ts(origin="plots/theta", name="theta (deg)"),
+                           ts(origin="plots/psi", name="psi (deg)"), name="attitude"),
+            rrb.Horizontal(ts(origin="plots/surfaces", name="surfaces (deg)"),
+                           ts(origin="plots/thrust", name="thrust (N)")),
+            rrb.Tabs(ts(origin="controller", name="controller"),
+                     *(ts(origin=f"plots/{q}", name=f"{q} ({unit})") for q, unit in (
+                         ("u", "m/s"), ("v", "m/s"), ("w", "m/s"), ("p", "deg/s"), ("q", "deg/s"), ("r", "deg/s"),
+                         ("airspeed", "m/s"), ("alpha_beta", "deg"), ("wind", "m/s")))),
+        ),
+        column_shares=[3, 2]), collapse_panels=True)
+
+
+class RerunSink(Sink):
+    """Record a flight for the Rerun viewer; ``target`` as :func:`validate_target` accepts."""
+
+    def __init__(self, target: str):
+        self.target = validate_target(target)
+        self._rec: rr.RecordingStream | None = None
+
+    def open(self, meta: dict) -> None:
+        super().open(meta)
+        index = {name: i for i, name in enumerate(self.columns)}
+        for name in POSE_COLUMNS:
+            if name not in index:
+                raise ValueError(f"RerunSink: the telemetry has no {name!r} column; it needs {', '.join(POSE_COLUMNS)}")
+        self._pose = [index[n] for n in POSE_COLUMNS]
+        self._series = [(entity, index[col], scale) for entity, col, scale, _ in SERIES if col in index]
+        self._t, self._rows, self._track = [], [], []
+        self._flushed_s = -math.inf
+        self._rec = rec = _start(self.target, flight_blueprint(), str(meta.get("scenario", "flight")))
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_DOWN, static=True)
+        rec.log("world/aircraft/shape", aircraft_shape(), static=True)
+        for entity, col, _, rgb in SERIES:
+            if col in index:
+                rec.log(entity, rr.SeriesLines(names=[entity.rsplit("/", 1)[-1]], colors=[rgb]), static=True)
+
+    def samples(self, t_s, rows) -> None:
+        t_s = np.asarray(t_s, dtype=float).reshape(-1)
+        if t_s.size == 0:
+            return
+        self._t.append(t_s)
+        self._rows.append(np.asarray(rows, dtype=float).reshape(t_s.size, -1))
+        if math.isinf(self._flushed_s):
+            self._flushed_s = float(t_s[0])
+        if t_s[-1] - self._flushed_s >= FLUSH_EVERY_S:
+            self._flush()
+
+    def event(self, t_s: float, text: str, level: str = "info") -> None:
+        if level not in LEVELS:
+            raise ValueError(f"event level {level!r}: use one of {', '.join(LEVELS)}")
+        self._rec.set_time(TIMELINE, duration=_duration(t_s))
+        self._rec.log("events", rr.TextLog(str(text), level=LEVELS[level]))
+
+    def close(self, summary: dict) -> None:
+        if self._rec is None:
+            return
+        self._flush()
+        _finish(self._rec)
+        self._rec = None
+
+    def _flush(self) -> None:
+        if not self._t:
+            return
+        t, rows = np.concatenate(self._t), np.concatenate(self._rows)
+        self._t, self._rows = [], []
+        self._flushed_s = float(t[-1])
+        rec, times = self._rec, [rr.TimeColumn(TIMELINE, duration=_duration(t))]
+        north, east, h, phi, theta, psi = rows[:, self._pose].T
+        position = np.column_stack([north, east, -h])
+        rec.send_columns("world/aircraft", indexes=times, columns=rr.Transform3D.columns(
+            translation=position, quaternion=quaternion_xyzw(phi, theta, psi)))
+        self._track.append(position)
+        rec.set_time(TIMELINE, duration=_duration(t[-1]))
+        rec.log("world/track", rr.LineStrips3D([np.concatenate(self._track)], colors=[ACTUAL_RGB]))
+        for entity, i, scale in self._series:
+            rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=rows[:, i] * scale))
+
+
+def _part(name: str) -> str:
+    return rr.escape_entity_path_part(str(name))
+
+
+def log_example(output: ExampleOutput, target: str, example_id: str) -> None:
+    """One recording of an example's runs: variants/<name>/x/<state>, u/<input>, z.
+
+    Discrete runs are on the "step" sequence timeline (k), continuous ones on
+    "sim_time".  The blueprint puts the variants of each state, input and z together.
+    """
+    target = validate_target(target)
+    if not output.trajectories:
+        raise ValueError(f"example {example_id} produced no trajectories to record")
+    views: dict[str, list[str]] = {}
+    for variant, traj in output.trajectories.items():
+        for group, names in (("x", traj.state_names), ("u", traj.input_names)):
+            for name in names:
+                views.setdefault(f"{group}: {name}", []).append(f"variants/{_part(variant)}/{group}/{_part(name)}")
+        if traj.z is not None:
+            views.setdefault("z", []).append(f"variants/{_part(variant)}/z")
+    blueprint = rrb.Blueprint(rrb.Grid(*(rrb.TimeSeriesView(name=title, origin="/", contents=paths)
+                                         for title, paths in views.items())), collapse_panels=True)
+    rec = _start(target, blueprint, f"example {example_id}")
+    palette = (ACTUAL_RGB, CMD_RGB, *XYZ_RGB, (120, 120, 120), (170, 60, 170))
+    for k, (variant, traj) in enumerate(output.trajectories.items()):
+        rgb, base = palette[k % len(palette)], f"variants/{_part(variant)}"
+
+        def times(n: int):
+            if traj.discrete:
+                return [rr.TimeColumn("step", sequence=np.arange(n))]
+            return [rr.TimeColumn(TIMELINE, duration=_duration(traj.t[:n]))]
+
+        blocks = [("x", traj.x, traj.state_names), ("u", traj.u, traj.input_names)]
+        for group, values, names in blocks:
+            for j, name in enumerate(names):
+                entity = f"{base}/{group}/{_part(name)}"
+                rec.log(entity, rr.SeriesLines(names=[variant], colors=[rgb]), static=True)
+                rec.send_columns(entity, indexes=times(values.shape[0]),
+                                 columns=rr.Scalars.columns(scalars=values[:, j]))
+        if traj.z is not None:
+            z = np.asarray(traj.z, dtype=float).reshape(traj.z.shape[0], -1)
+            names = [variant] if z.shape[1] == 1 else [f"{variant} z{j + 1}" for j in range(z.shape[1])]
+            colors = [palette[(k + j) % len(palette)] for j in range(z.shape[1])]
+            rec.log(f"{base}/z", rr.SeriesLines(names=names, colors=colors), static=True)
+            rec.send_columns(f"{base}/z", indexes=times(z.shape[0]), columns=rr.Scalars.columns(scalars=z))
+    _finish(rec)
