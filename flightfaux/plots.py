@@ -96,3 +96,37 @@ def series(t, curves: dict[str, np.ndarray], title: str, ylabel: str, xlabel: st
     ax.set_title(title)
     fig.tight_layout()
     return fig
+
+
+def phase(trajs: dict[str, Trajectory], title: str, i: int = 0, j: int = 1):
+    """Phase portrait: state j against state i, one line per variant (start marked)."""
+    first = next(iter(trajs.values()))
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for label, tr in trajs.items():
+        (line,) = ax.plot(tr.x[:, i], tr.x[:, j], label=label, lw=1)
+        ax.plot(tr.x[0, i], tr.x[0, j], "o", ms=4, color=line.get_color())
+    ax.set_xlabel(first.state_names[i])
+    ax.set_ylabel(first.state_names[j])
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def outcome_grid(X, Y, ok, title: str, xlabel: str, ylabel: str, paths=None):
+    """Grid points marked "o" where a run succeeded and "x" where not (domain-of-attraction and
+    amplitude/frequency maps); ``paths`` (optional arrays of (x, y) rows) are drawn beneath."""
+    X, Y, ok = np.asarray(X), np.asarray(Y), np.asarray(ok, dtype=bool)
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for path in paths or ():
+        ax.plot(path[:, 0], path[:, 1], color="0.7", lw=0.6)
+    ax.plot(X[ok], Y[ok], "o", color="tab:blue", ms=5, label="converged")
+    ax.plot(X[~ok], Y[~ok], "x", color="tab:red", ms=7, label="not converged")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig

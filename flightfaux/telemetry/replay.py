@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import json
-import logging
 import warnings
 from pathlib import Path
 
@@ -24,7 +23,6 @@ from flightfaux.telemetry.progress import Progress
 from flightfaux.telemetry.rerun_sink import POSE_COLUMNS, RerunSink
 from flightfaux.telemetry.sink import Sink, SinkSet
 
-log = logging.getLogger(__name__)
 
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)
 META_KEYS = ("limits", "params", "scenario")

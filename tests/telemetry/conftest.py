@@ -15,7 +15,6 @@ import os
 import socket
 import subprocess
 import sys
-import time
 from dataclasses import dataclass
 
 from collections import defaultdict
