@@ -105,3 +105,42 @@ def test_unknown_scenario_and_bad_option_exit_2():
     for args in (["fly", "no-such-scenario"], ["fly", "coordinated-turn", "--controller", "pid"]):
         r = run_cli(*args)
         assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_thesis_weights_depart_and_what_was_flown_is_kept(tmp_path):
+    # docs/decisions.md: the thesis's weights put the closed-loop poles far beyond what a
+    # 120 Hz loop realises; the flight ends early, and its files are still complete.
+    from flightfaux.autopilot.dual_loop import THESIS_WEIGHTS
+
+    s = fly(short("coordinated-turn", "sdre"), tmp_path, weights=THESIS_WEIGHTS)
+    assert not s["completed"]
+    assert any(w in s["failure"] for w in ("departed", "stalled", "crashed", "Riccati"))
+    assert s["flown_s"] < 30.0
+    _, rows = read_telemetry(tmp_path / "telemetry.csv")
+    assert rows.shape[0] >= 1 and np.all(np.isfinite(rows))
+    assert rows[-1, FLIGHT_COLUMNS.index("t_s")] <= s["flown_s"]
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["completed"] is False and saved["failure"] == s["failure"]
+
+
+def test_ctrl_c_leaves_complete_readable_files(tmp_path):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "flightfaux", "fly", "coordinated-turn",
+                             "--no-figures", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    csv_path = tmp_path / "telemetry.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if csv_path.exists() and csv_path.read_text().count("\n") > 150:  # a few blocks flown
+            break
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert "Traceback" not in err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["completed"] is False and "interrupted" in summary["failure"]
+    cols, rows = read_telemetry(csv_path)
+    assert rows.shape[0] > 150 and np.all(np.isfinite(rows))

@@ -1,0 +1,74 @@
+"""Examples 3.1 and 3.2: the internal model principle on the two-mass system."""
+
+import json
+
+import numpy as np
+import pytest
+
+from flightfaux import riccati
+from flightfaux.control import InternalModelControl
+from flightfaux.examples import ch3
+from flightfaux.examples.registry import run_example
+from flightfaux.models import two_mass
+from flightfaux.sim import simulate
+
+
+@pytest.fixture(scope="module", params=[False, True], ids=["full_state", "output"])
+def runs(request):
+    return request.param, ch3.two_mass_runs(output_feedback=request.param)
+
+
+def window_peaks(tr, width=50):
+    z = np.abs(tr.z[:, 0])
+    return np.array([z[i:i + width].max() for i in range(0, z.size, width)])
+
+
+def test_command_following_error_tends_to_zero_for_are_and_fpre(runs):
+    _, trajs = runs
+    for kind, tr in trajs.items():
+        assert tr.completed, kind
+        peaks = window_peaks(tr)
+        # (3.54) / (3.93): z -> 0 despite the harmonic disturbance; from 1 m-scale
+        # errors to below Z_TOL = 1e-6 m over 500 steps, and still shrinking.
+        assert peaks[-1] < ch3.Z_TOL, kind
+        assert np.all(np.diff(np.log(peaks[2:])) < 0), kind
+
+
+def test_full_state_are_error_decays_at_the_closed_loop_spectral_radius():
+    trajs = ch3.two_mass_runs(output_feedback=False)
+    Aa, Ba = ch3.augmented_plant()
+    Pa = riccati.dare(Aa, Ba, np.eye(8), np.eye(1))
+    rho = np.max(np.abs(np.linalg.eigvals(Aa + Ba @ riccati.discrete_gain(Pa, Aa, Ba, np.eye(1)))))
+    peaks = window_peaks(trajs["ARE"])
+    observed = np.log(peaks[-1] / peaks[-3]) / 100
+    # The slowest pole pair dominates after ~300 steps; 10 % on the rate allows the
+    # next pair (|z| = 0.86) and the window sampling of an oscillating envelope.
+    assert observed == pytest.approx(np.log(rho), rel=0.1)
+
+
+def test_fpre_Pa_converges_to_the_dare_solution_and_is_what_the_law_used():
+    Pa, gaps = ch3.fpre_gap()
+    Aa, Ba = ch3.augmented_plant()
+    assert riccati.dare_residual(Pa, Aa, Ba, np.eye(8), np.eye(1)) < 1e-10
+    # Fig. 3.5: from ||Pa,0 - Pa|| = 5e5 down to the round-off floor of ||Pa|| (~5e5 * 1e-10).
+    assert gaps[0] > 1e5 and gaps[-1] < 1e-9 * np.linalg.norm(Pa, 2)
+    assert np.all(np.diff(np.log(gaps[:300])) < 0)  # exponential convergence before the floor
+    # The controller's own Pa,k after 500 steps is the same recursion.
+    model = two_mass.model().euler(two_mass.TS_S)
+    law = ch3._law("FPRE", 8)
+    policy = InternalModelControl(model, ch3.internal_model(), law)
+    simulate(model, policy, two_mass.X0, steps=ch3.STEPS, command=ch3.command,
+             disturbance=ch3.disturbance)
+    P = np.eye(8)
+    for _ in range(ch3.STEPS):
+        P = riccati.fpre_discrete_step(P, Aa, Ba, np.eye(8), np.eye(1))
+    np.testing.assert_allclose(law.P, P, rtol=1e-12, atol=1e-12 * np.abs(P).max())
+
+
+def test_run_example_3_2_writes_summary_and_figures(tmp_path):
+    summary = run_example("3.2", tmp_path)
+    data = json.loads((tmp_path / "summary.json").read_text())
+    assert data["example"] == "3.2" and set(data["variants"]) == {"ARE", "FPRE"}
+    for v in data["variants"].values():
+        assert {"converged", "final_error", "Js", "Jc"} <= set(v) and v["converged"] is True
+    assert summary["figures"] and all((tmp_path / f).is_file() for f in summary["figures"])

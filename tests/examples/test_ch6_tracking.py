@@ -1,0 +1,254 @@
+"""Examples 6.5-6.11: the claims of the thesis, and what the runs find instead where they differ."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+from flightfaux import riccati
+from flightfaux.control import Tracking, cascade, oscillator
+from flightfaux.control.internal_model import augmented
+from flightfaux.examples import ch6_tracking as ch6
+from flightfaux.examples.registry import run_example
+from flightfaux.models import rtac, van_der_pol
+from flightfaux.riccati_scaling import dare_scaled
+from flightfaux.sim import simulate
+
+
+def tail_max(z: np.ndarray, start: int, stop: int | None = None) -> float:
+    return float(np.max(np.abs(z[start:stop])))
+
+
+# ---- the normalised DARE the internal-model examples start from --------------------
+
+def _vdp_augmented():
+    plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
+    im = cascade(oscillator(ch6.VDP_OMEGA_COMMAND), oscillator(ch6.VDP_OMEGA_DISTURBANCE))
+    return augmented(plant.A(ch6.VDP_IM_X0), plant.B(ch6.VDP_IM_X0), plant.H, im)
+
+
+def test_dare_scaled_is_the_limit_of_the_difference_riccati_equation_for_R2_1e8():
+    # Example 6.6's augmented plant: scipy's DARE fails unscaled; the normalised one must
+    # be the fixed point the FPRE (3.45) converges to (Section 2.6), an independent solver.
+    Aa, Ba = _vdp_augmented()
+    R1, R2 = np.eye(6), 1e8 * np.eye(1)
+    P = dare_scaled(Aa, Ba, R1, R2)
+    Pk = np.eye(6)
+    for _ in range(4000):  # closed-loop |eig| <= 0.991: 0.991^(2*4000) ~ 1e-31
+        Pk = riccati.fpre_discrete_step(Pk, Aa, Ba, R1, R2)
+    # P ~ 1e13 from entries ~1: 1e-9 relative is round-off of the scaled solve with margin.
+    assert np.linalg.norm(P - Pk) / np.linalg.norm(P) < 1e-9
+    assert riccati.dare_residual(P, Aa, Ba, R1, R2) < 1e-9
+    K = riccati.discrete_gain(P, Aa, Ba, R2)
+    assert np.max(np.abs(np.linalg.eigvals(Aa + Ba @ K))) < 1.0
+
+
+def test_dare_scaled_equals_the_plain_dare_where_that_works():
+    Aa, Ba = _vdp_augmented()
+    for R2 in (1.0, 4.0, 100.0):
+        P_plain = riccati.dare(Aa, Ba, np.eye(6), R2 * np.eye(1))
+        # Two Schur solves of differently scaled problems: agree to ~1e-8 relative (P ~ 1e4-1e6).
+        assert np.allclose(dare_scaled(Aa, Ba, np.eye(6), R2 * np.eye(1)), P_plain, rtol=1e-7,
+                           atol=1e-7 * np.linalg.norm(P_plain))
+
+
+# ---- Example 6.5: tracking FPRE -----------------------------------------------------
+
+@pytest.fixture(scope="module")
+def vdp_runs():
+    # The step at the thesis's 20 s; the harmonic shortened from 60 s to 40 s, in which the
+    # error has been periodic for more than two command periods.
+    return ch6.vdp_tracking_runs(harmonic_horizon_s=40.0)
+
+
+def _sdre_tracking_steady_state(r: float, d: float, R1: float, R2: float):
+    """x with f(x, u(x), d) = 0 for the law (5.58)-(5.61) at P = CARE(A1(x)): solved by fsolve."""
+    m = van_der_pol.model().using("A1")
+    H, B, D1 = m.H, m.B(None), m.D1(None)
+    V, W = H.T * R1 @ H, H.T * R1
+
+    def law(x):
+        A = m.A(x)
+        P = riccati.care(A, B, V, R2 * np.eye(1))
+        M = A.T - P @ B @ B.T / R2
+        g = -np.linalg.solve(M, W @ [r] - P @ D1 @ [d])
+        return riccati.continuous_gain(P, B, R2 * np.eye(1)) @ x + B.T @ g / R2, P
+
+    x = fsolve(lambda x: m.rhs(x, law(x)[0], [d]), np.array([r, -d]), xtol=1e-13)
+    return x, law(x)[1]
+
+
+def test_6_5_step_settles_at_the_static_offset_of_the_tracking_law(vdp_runs):
+    tr = vdp_runs["step"]
+    assert tr.completed
+    x_ss, P_ss = _sdre_tracking_steady_state(r=1.0, d=1.0, R1=1.0, R2=0.01)
+    # The FPRE's fixed point is the SDRE's: P -> CARE and g -> its steady value, 10 s after the
+    # disturbance step (closed-loop time constants < 1 s): 1e-6 is far above e^-10 decay.
+    assert np.allclose(tr.x[-1], x_ss, atol=1e-6)
+    P_norm = np.linalg.norm(P_ss, 2)
+    assert abs(tr.diagnostics["P_norm"][-1] - P_norm) < 1e-6 * P_norm
+    # The law has no integral action: a strictly positive offset, and it is small.
+    offset = 1.0 - x_ss[0]
+    assert 1e-3 < offset < ch6.Z_TOL_FRACTION
+    assert tr.final_error(0.1) == pytest.approx(offset, rel=1e-4)
+    assert x_ss[1] == pytest.approx(-1.0, abs=1e-12)  # x1' = x2 + d = 0 at rest
+
+
+def test_6_5_harmonic_error_is_periodic_and_larger_than_the_sdre_laws(vdp_runs):
+    tr = vdp_runs["harmonic"]
+    assert tr.completed
+    period = round(2 * np.pi / 0.5 / tr.dt)  # one command period, 12.57 s
+    last, before = tail_max(tr.z, -period), tail_max(tr.z, -2 * period, -period)
+    assert last == pytest.approx(before, rel=0.02)  # settled: periodic to within 2 %
+    m = van_der_pol.model().using("A1")
+    # The SDRE has no g transient: one period after a 15 s run-in is its steady error.
+    sdre = simulate(m, Tracking(m, "sdre", 100.0, 0.01, dt=tr.dt), np.zeros(2),
+                    steps=round(15.0 / tr.dt) + period, dt=tr.dt,
+                    command=lambda t: np.array([np.sin(0.5 * t)]),
+                    disturbance=lambda t: np.array([0.1 * np.cos(5.0 * t)]))
+    # The forward g of (6.11) lags where the SDRE's steady g does not: a larger error.
+    assert last > 1.5 * tail_max(sdre.z, -period)
+    assert last < 0.5  # but it follows: the error is well below the unit amplitude
+
+
+def test_run_example_6_5_writes_its_summary_and_figures(tmp_path, monkeypatch, vdp_runs):
+    monkeypatch.setattr(ch6, "vdp_tracking_runs", lambda: vdp_runs)  # reuse the runs above
+    summary = run_example("6.5", tmp_path)
+    on_disk = json.loads((tmp_path / "summary.json").read_text())
+    assert on_disk["example"] == "6.5" and set(on_disk["variants"]) == {"step", "harmonic"}
+    for v in on_disk["variants"].values():
+        assert {"converged", "final_error", "Js", "Jc"} <= set(v)
+    assert on_disk["variants"]["step"]["converged"] is True
+    assert on_disk["variants"]["harmonic"]["converged"] is False
+    assert summary["figures"] and all((tmp_path / f).stat().st_size > 0 for f in summary["figures"])
+
+
+# ---- Example 6.6: internal-model FPRE on the Van der Pol oscillator --------------------
+
+def test_6_6_in_the_linear_limit_the_internal_model_drives_z_to_zero():
+    # mu -> 0 leaves a linear oscillator: the internal-model principle (3.54) applies exactly.
+    tr = ch6.vdp_internal_model_run("A1", False, mu=1e-9)
+    assert tr.completed
+    # z fell below 1e-11 in the run; 1e-8 leaves margin and is 7 orders under the amplitude.
+    assert tail_max(tr.z, -500) < 1e-8
+
+
+@pytest.mark.parametrize("output_feedback", [False, True])
+def test_6_6_with_mu_0_15_z_falls_by_orders_then_levels_off(output_feedback):
+    tr = ch6.vdp_internal_model_run("A1", output_feedback, steps=3000)
+    assert tr.completed
+    first, mid, last = tail_max(tr.z, 0, 200), tail_max(tr.z, 2000, 2500), tail_max(tr.z, 2500)
+    assert last < ch6.Z_TOL_FRACTION * 1.0 and last < first / 100
+    # The residual of the harmonics the nonlinearity makes: steady, not decaying (within 10 %).
+    assert last == pytest.approx(mid, rel=0.1)
+    assert last > 1e-5
+
+
+# ---- Example 6.7: RTAC --------------------------------------------------------------
+
+def test_rtac_arm_demand_matches_the_equations_of_motion():
+    # Build the arm motion the formula asks for (sin theta = its phasor), find tau from the
+    # arm equation, and check that the plant's own f then gives the cart q = a sin(w t).
+    m = rtac.model()
+    p = m.params
+    a, w, d_hat = 0.004, 7.0, 0.1j
+    me, Mt = p["m_kg"] * p["e_m"], p["M_kg"] + p["m_kg"]
+    Z = p["k_n_per_m"] - Mt * w ** 2 + 1j * p["b_n_s_per_m"] * w
+    s_hat = (Z * a - d_hat) / (me * w ** 2)
+    assert abs(s_hat) == pytest.approx(ch6.rtac_arm_demand(a, w, d_hat), rel=1e-12)
+    assert abs(s_hat) < 1.0
+    for t in np.linspace(0.0, 1.0, 7):
+        e = np.exp(1j * w * t)
+        sig, dsig, ddsig = (s_hat * e).imag, (1j * w * s_hat * e).imag, (-w ** 2 * s_hat * e).imag
+        th = np.arcsin(sig)
+        dth = dsig / np.cos(th)
+        ddth = (ddsig + sig * dth ** 2) / np.cos(th)
+        q, dq, ddq = (a * e).imag, (1j * w * a * e).imag, (-w ** 2 * a * e).imag
+        x, d = np.array([q, dq, th, dth]), [(d_hat * e).imag]
+        f0 = m.rhs(x, [0.0], d)
+        tau = (ddth - f0[3]) / m.B(x)[3, 0]  # f is affine in tau
+        # Round-off of the phasor algebra against terms ~ k a = 0.8 N: 1e-9 m/s^2.
+        assert m.rhs(x, [tau], d)[1] == pytest.approx(ddq, abs=1e-9)
+
+
+def test_6_7_the_thesis_command_is_unattainable_and_the_map_marks_it():
+    w = ch6.RTAC_OMEGA / rtac.TS_S
+    assert ch6.rtac_arm_demand(0.015, w, 0.1j) > 4 / np.pi  # the fundamental bound
+    assert ch6.rtac_arm_demand(0.005, w, 0.1j) < 1.0
+    # A short 2 x 1 map (the full one takes minutes): demands as the formula, and the
+    # unattainable command (0.12 m at 5 rad/s, demand ~ 35) not followed.
+    amps, omegas, ok, metrics = ch6.rtac_amplitude_frequency_map(2, 1, steps=1500)
+    assert ok.shape == (2, 1) and metrics["final_error_m"].shape == (2, 1)
+    for i, a in enumerate(amps):
+        assert metrics["arm_demand"][i, 0] == pytest.approx(
+            ch6.rtac_arm_demand(a, omegas[0] / rtac.TS_S), rel=1e-12)
+    assert metrics["arm_demand"][1, 0] > 4 / np.pi and not ok[1, 0]
+
+
+# ---- Examples 6.8, 6.9: ball and beam -------------------------------------------------
+
+@pytest.fixture(scope="module")
+def ball_beam_full_state():
+    # Shortened from 15000 samples: z has levelled off by 4500 for both amplitudes.
+    return {a: ch6.ball_beam_run("A1", False, amplitude_m=a, steps=6000) for a in (0.1, 0.03)}
+
+
+def test_6_8_internal_model_tracking_drives_z_down_by_three_orders(ball_beam_full_state):
+    tr = ball_beam_full_state[0.1]
+    assert tr.completed
+    first, last = tail_max(tr.z, 0, 500), tail_max(tr.z, -600)
+    assert last < first / 500 and last < ch6.Z_TOL_FRACTION * 0.1
+
+
+def test_6_8_the_residual_is_a_nonlinear_effect(ball_beam_full_state):
+    # A linear plant's residual would scale with the amplitude (ratio 1) and a quadratic
+    # nonlinearity's relative residual like it (ratio 3.3); it falls faster still (~50).
+    rel = {a: tail_max(tr.z, -600) / a for a, tr in ball_beam_full_state.items()}
+    assert rel[0.1] / rel[0.03] > (0.1 / 0.03) ** 2
+
+
+def test_6_8_output_feedback_follows_the_command():
+    tr = ch6.ball_beam_run("A1", True, steps=3000)  # shortened from 15000: within 5 % by 2500
+    assert tr.completed
+    assert tail_max(tr.z, -500) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
+    assert tail_max(tr.z, -500) < tail_max(tr.z, 0, 500) / 10
+
+
+def test_6_9_fpre_from_identity_is_outrun_by_the_open_loop_instability():
+    # What the runs find (the thesis reports both converging): from Pa,0 = I the state
+    # diverges within 0.35 s, from Pa,0 = Pa it does not.  The cause: A1(x0) has a real
+    # eigenvalue of ~ +21 rad/s, doubling the error every 33 ms.
+    plant = ch6.ball_beam.model().using("A1")
+    assert np.max(np.linalg.eigvals(plant.A_continuous(ch6.ball_beam.X0)).real) > 20.0
+    from_identity = ch6.ball_beam_run("A1", True, P0="identity", steps=1000)
+    from_are = ch6.ball_beam_run("A1", True, P0="are", steps=1000)
+    assert not from_identity.completed and from_identity.t[-1] < 0.5
+    assert from_are.completed and np.max(np.abs(from_are.x[:, 2])) < np.pi / 2
+
+
+def test_triangle_is_piecewise_linear_with_the_given_amplitude():
+    k = np.arange(0, 2 * ch6.TRIANGLE_PERIOD_SAMPLES)
+    r = np.array([ch6.triangle(i) for i in k])
+    a = ch6.BB_AMPLITUDE_M
+    assert r.max() == pytest.approx(a) and r.min() == pytest.approx(-a)
+    slope = 4 * ch6.BB_AMPLITUDE_M / ch6.TRIANGLE_PERIOD_SAMPLES
+    # |dr/dk| is the constant slope away from the corners (second difference zero there).
+    assert np.allclose(np.abs(np.diff(r))[np.abs(np.diff(r, 2, prepend=0, append=0))[1:] < 1e-12],
+                       slope, rtol=1e-9)
+
+
+# ---- Example 6.10: domain of attraction ------------------------------------------------
+
+def test_6_10_every_initial_state_of_a_3x3_grid_converges():
+    X1, X2, ok, metrics = ch6.domain_of_attraction("6.10", 3)
+    assert X1.shape == X2.shape == ok.shape == (3, 3)
+    assert {X1.min(), X1.max(), X2.min(), X2.max()} == {-10.0, 10.0}
+    assert ok.all(), metrics["final_error"]  # as the thesis found for [-10, 10]^2
+    for path in metrics["paths"]:  # and to [1, -d] = [1, -1]: 1e-2 after 1000 samples
+        assert np.allclose(path[-1], [1.0, -1.0], atol=1e-2)
+
+
+def test_domain_of_attraction_rejects_unknown_examples():
+    with pytest.raises(ValueError, match="6.10"):
+        ch6.domain_of_attraction("5.1", 3)
