@@ -129,11 +129,56 @@ def care(A, B, R1, R2) -> np.ndarray:
     return _validated(P, np.linalg.eigvals(A + B @ K), lambda e: np.all(e.real < 0), "CARE")
 
 
-def dare(A, B, R1, R2) -> np.ndarray:
-    """Stabilising solution P of the DARE (3.43), (5.24)."""
-    A, B, R1, R2 = _check_shapes(A, B, R1, R2)
+def _dare_symplectic(A, B, R1, R2):
+    """P from the stable eigenvectors of the symplectic matrix of the DARE, or None.
+
+    Z = [[A + S A^-T R1, -S A^-T], [-A^-T R1, A^-T]] (S = B R2^-1 B^T) needs A
+    invertible, which the Euler models I + Ts A_c are; one 2n x 2n eigen-
+    decomposition replaces scipy's ordered QZ.  ``None``: cannot vouch for it.
+    """
+    n = A.shape[0]
     try:
-        P = sla.solve_discrete_are(A, B, R1, R2)
+        AinvT = np.linalg.inv(A).T
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(AinvT)) or np.abs(AinvT).max() > 1e8:
+        return None
+    S = B @ np.linalg.solve(R2, B.T)
+    Z = np.block([[A + S @ AinvT @ R1, -S @ AinvT], [-AinvT @ R1, AinvT]])
+    w, V = np.linalg.eig(Z)
+    mod = np.abs(w)
+    if np.any(np.abs(mod - 1.0) <= 1e-10):
+        raise RiccatiError("DARE has no stabilising solution: the symplectic matrix has "
+                           "eigenvalues on the unit circle (an uncontrollable or unobservable "
+                           "mode there)")
+    stable = mod < 1.0
+    if stable.sum() != n:
+        return None
+    X1, X2 = V[:n, stable], V[n:, stable]
+    try:
+        P = np.linalg.solve(X1.T, X2.T).T
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(P)) or np.abs(P.imag).max() > 1e-8 * max(np.abs(P).max(), 1.0):
+        return None
+    return _sym(P.real)
+
+
+def dare(A, B, R1, R2) -> np.ndarray:
+    """Stabilising solution P of the DARE (3.43), (5.24).
+
+    Tries the symplectic eigenvector solution first and accepts it when its
+    relative residual is below CARE_TOL; otherwise scipy's QZ solver on the
+    weights divided by ||R2|| (the DARE is homogeneous in (R1, R2) and the gain
+    unchanged; scipy fails on well-posed problems with R2 >> R1 otherwise).
+    """
+    A, B, R1, R2 = _check_shapes(A, B, R1, R2)
+    P = _dare_symplectic(A, B, R1, R2)
+    if P is not None and dare_residual(P, A, B, R1, R2) <= CARE_TOL:
+        return P
+    c = float(np.linalg.norm(R2, 2))
+    try:
+        P = c * sla.solve_discrete_are(A, B, R1 / c, R2 / c)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise RiccatiError(f"DARE has no stabilising solution: {exc}") from None
     K = discrete_gain(P, A, B, R2)

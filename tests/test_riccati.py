@@ -114,3 +114,22 @@ def test_finite_escape_is_reported_not_returned():
     with pytest.raises(riccati.RiccatiError, match="finite"):
         for _ in range(2000):
             P = riccati.fpre_continuous_step(P, np.zeros((1, 1)), np.eye(1), np.zeros((1, 1)), 0.01)
+
+
+def test_dare_with_weights_of_very_different_sizes():
+    # R2 >> R1 with lightly damped modes: the homogeneity P(cR1, cR2) = c P(R1, R2) holds.
+    A = sla.expm(0.1 * np.array([[0.0, 1.0], [-1.0, -1e-3]]))
+    B = np.array([[0.0], [0.1]])
+    P = riccati.dare(A, B, np.eye(2), np.array([[1e8]]))
+    assert riccati.dare_residual(P, A, B, np.eye(2), np.array([[1e8]])) < 1e-9
+    P1 = riccati.dare(A, B, np.eye(2) * 1e-8, np.eye(1))
+    assert np.allclose(P, 1e8 * P1, rtol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_fast_dare_matches_scipy(seed):
+    rng = np.random.default_rng(300 + seed)
+    A, B, R1, R2 = random_system(rng, 4, 2)
+    A = np.eye(4) + 0.05 * A  # an Euler model, invertible
+    P = riccati.dare(A, B, R1, R2)
+    assert np.allclose(P, sla.solve_discrete_are(A, B, R1, R2), rtol=1e-7)
