@@ -53,7 +53,7 @@ def inputs(trajs: dict[str, Trajectory], title: str, error: bool = False):
         for j in range(tr.u.shape[1]):
             axes[j, 0].plot(k, tr.u[:, j], label=label, lw=1)
         if error and tr.z is not None:
-            axes[-1, 0].plot(k, np.log10(np.abs(tr.z[:, 0]) + 1e-300), label=label, lw=1)
+            axes[-1, 0].plot(k, np.log10(np.abs(tr.z[:, 0]) + 1e-16), label=label, lw=1)
     for j, name in enumerate(first.input_names):
         axes[j, 0].set_ylabel(name)
     if error:

@@ -63,6 +63,15 @@ def cascade(*models: InternalModel) -> InternalModel:
     return out
 
 
+def augmented_output(model: PseudoLinearModel, im: InternalModel, x, extra_measurement: bool):
+    """Ca of (3.71): [[C(x), 0], [0, Cim]], or [0, Cim] when yr is the only measurement."""
+    rows = [np.hstack([np.zeros((1, model.n)), im.Cim])]
+    if extra_measurement:
+        C = model.C(x)
+        rows.insert(0, np.hstack([C, np.zeros((C.shape[0], im.n))]))
+    return np.vstack(rows)
+
+
 def augmented(A, B, H, im: InternalModel):
     """Aa = [[A, 0], [-Bim H, Aim]], Ba = [B; 0] of (3.39)."""
     n, nim = A.shape[0], im.n
@@ -102,13 +111,6 @@ class InternalModelControl(Policy):
         self.xim = np.zeros(self.im.n)
         self.xhat = self.xhat0.copy()
 
-    def _Ca(self, x):
-        blocks = [[np.zeros((1, self.model.n)), self.im.Cim]]
-        if self.extra_measurement:
-            C = self.model.C(x)
-            blocks.insert(0, [C, np.zeros((C.shape[0], self.im.n))])
-        return np.block(blocks)
-
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, im = self.model, obs.t, self.im
         r = np.zeros(1) if obs.r is None else obs.r
@@ -127,7 +129,7 @@ class InternalModelControl(Policy):
         Cmeas = m.H if not self.extra_measurement else np.vstack([m.H, m.C(xhat[:n])])
         xbar = modified_estimate(xhat[:n], obs.y, directly_measured(Cmeas))
         Aa, Ba = augmented(m.A(xbar, t), m.B(xbar, t), m.H, im)
-        Ca = self._Ca(xbar)
+        Ca = augmented_output(m, im, xbar, self.extra_measurement)
         Ka, _ = regulator_gain(self.laws[0], Aa, Ba, t)
         Fa, _ = estimator_gain(self.laws[1], Aa, Ca, t)
         u = Ka @ xhat

@@ -40,10 +40,13 @@ class Policy:
         raise NotImplementedError(f"{type(self).__name__} must implement __call__")
 
     def diagnostics(self) -> dict[str, float]:
-        """Scalars of the step just taken: ||P|| per law, and the failure counts."""
+        """Scalars of the step just taken: ||P||_F per law, and the failure counts.
+
+        Frobenius norms: they cost a dot product per step where the 2-norm costs an SVD.
+        """
         out: dict[str, float] = {}
         for name, law in zip(self.law_names, self.laws):
-            out[f"{name}_norm"] = float(np.linalg.norm(law.P, 2)) if law.P is not None else np.nan
+            out[f"{name}_norm"] = float(np.linalg.norm(law.P)) if law.P is not None else np.nan
             out[f"{name}_failures"] = float(law.stats.failures)
         return out
 

@@ -87,7 +87,7 @@ class Tracking(Policy):
 
     def diagnostics(self) -> dict[str, float]:
         out = super().diagnostics()
-        out["K_norm"] = float(np.linalg.norm(self.K, 2)) if self.K is not None else np.nan
+        out["K_norm"] = float(np.linalg.norm(self.K)) if self.K is not None else np.nan
         if self.g is not None:
             out["g_norm"] = float(np.linalg.norm(self.g))
         return out

@@ -1,0 +1,568 @@
+"""Examples 6.5-6.11: FPRE command following and disturbance rejection (Section 6.2).
+
+6.5   Tracking FPRE (6.8)-(6.11) of the Van der Pol oscillator, continuous time,
+      P(0) = I2, g(0) = 0: a step command and step disturbance, then harmonics.
+6.6   Internal-model-based FPRE (Section 6.2.2), Van der Pol, Ts = 0.01 s,
+      r_k = sin(0.01 k), d_k = cos(0.05 k), full-state and output (y = q) feedback.
+6.7   The same on the RTAC, r_k = 0.015 sin(0.007 k) m, d_k = 0.1 cos(0.007 k) N,
+      and the attainable amplitude/frequency map of Fig. 6.15.
+6.8   The same on the ball and beam, r_k = 0.1 sin(0.001 k) m, d_k = 0.2 cos(0.001 k),
+      six SDCs, R2 = 1e4 and 1e5; Omega = 0.005 with R2 = 1; a triangular command
+      with the double integrator (3.56).
+6.9   Pa,0 = I against Pa,0 = Pa (the DARE (3.43) at x0) for 6.8's output feedback.
+6.10  Domain of attraction of the Van der Pol oscillator under output feedback.
+6.11  Domain of attraction of the ball and beam (regulation, Section 6.1).
+
+What the runs show, against the thesis (also in each example's notes):
+- 6.5: the step is followed with a static offset of 0.99 % (x1 -> 0.9901): the
+  tracking law (6.8) has no integral action, and with P and g at their fixed
+  points it is the SDRE law (5.58)-(5.61), whose offset at R1 = 1, R2 = 0.01 is
+  that value; the thesis's log|z| axis does not show whether it has one.  For the
+  harmonics the error settles to a periodic one of max 0.15 (twice the SDRE's):
+  g of (6.11) is integrated forward, so it lags the command instead of anticipating it.
+- 6.6, 6.8: z falls by one and a half to four orders of magnitude and then levels
+  off; it does not go to zero.  The internal model holds only the command and
+  disturbance frequencies, and the plant's nonlinearity makes harmonics of them;
+  the residual shrinks roughly like the fourth power of the amplitude on the ball
+  and beam and vanishes (z ~ 1e-12) for a Van der Pol oscillator with mu -> 0.  The thesis plots log|z|
+  down to -20/-30, which double precision cannot reach for |r| ~ 0.1-1 other than at
+  the zero crossings of z, so its figures cannot settle the question.
+  ``converged`` here means max |z| over the last 10 % below Z_TOL_FRACTION times the
+  command amplitude.
+- 6.7: the thesis's command cannot be followed by any bounded motion of the arm.
+  From (5.31) the cart force the arm must supply is -m e d^2(sin theta)/dt^2; for
+  q = a sin(w t) against d it needs a fundamental of sin(theta) of
+  |(k - (M + m) w^2 + j b w) a - d^| / (m e w^2) = 1.41 at a = 0.015 m,
+  w = 7 rad/s, d = 0.1 N, above the 4/pi that a signal bounded by 1 can have.
+  The runs agree: for every SDC z stays ~ 0.02 m.  For a = 0.005 m (demand 0.48)
+  z falls steadily, 0.05 -> 0.0025 m over the 20000 samples, but is not within 5 %
+  by the end (R1 weighs the internal model by only 1e-3).
+  The same bound (``rtac_arm_demand``) explains Fig. 6.15's observation that large
+  amplitudes are attainable only near the natural frequency.
+- 6.8: with R2 = 1e4 the SDCs A4-A6 show bursts of large control (|u| up to 1.6 N m
+  against 0.1, and z ~ 0.03) and with R2 = 1e5 these go, as the thesis says.  The
+  triangular command is followed between its corners; each slope reversal, which the
+  double integrator (3.56) does not model, kicks z back up to ~0.02.
+- 6.9: Pa,0 = I does not converge at all: the state diverges within 0.35 s (with
+  Qa,0 = Qa or I, and with full-state feedback too).  At x0 the SDC A1 has a real
+  eigenvalue of +21 rad/s (the loop x1 -> x4 -> x3 -> x2 -> x1 through
+  -M g x1 cos(x3) / (M x1^2 + J) and -g sin(x3)), and the difference Riccati
+  equation started from I takes longer than that to build up the gain.
+  Pa,0 = Pa follows the command.  The thesis reports the same convergence rate
+  for both; its Fig. 6.23 may use a setting the text does not give.
+- 6.10: the unmatched disturbance x1' = x2 + d (5.62) forces x2 -> -d at
+  equilibrium, so with a unit step disturbance the state goes to [1, -1], not the
+  [1, 0] the thesis states (which holds for d = 0).  Every start converges.
+- 6.11: on the coarse 3 x 3 grid few starts converge within 10000 samples: full state
+  only (30, -5), output feedback only (60, -5); starts at x1,0 = 0 (the beam's inertia
+  J alone) diverge with the beam turning over, and (60, -5) under full state and
+  (60, 5) are still far from rest.  With q measured only, x1,0 = 20 m converges and
+  40, 60 m have not by the end (the thesis: all converge).  The thesis's figure
+  cannot be read from the text, so there is no point-by-point comparison.
+
+Choices where the thesis gives no value (also in the notes): control step
+dt = 0.01 s for 6.5; the weights of Example 5.3 (R1 = 10 I, R2 = 1, V1 = I,
+V2 = 0.1) and an integrator internal model for 6.10, with r = d = 1 from k = 0;
+horizons of 15000 samples for 6.8/6.9 and 10000 for 6.11; Pa,0, Qa,0 of 6.11
+from the DARE at the controller's first point; a triangular command of period
+6000 samples for 6.8.  Js is (2.94) with the plant-state block of R1 (V = H^T R1 H
+for 6.5) and Pf = 0; Jc is (2.95); "Jz" is the sum (integral) of z^2.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from flightfaux import plots, riccati
+from flightfaux.control import (InternalModel, InternalModelControl, ObserverCompensator,
+                                RiccatiLaw, StateFeedback, Tracking, cascade, double_integrator,
+                                integrator, oscillator)
+from flightfaux.control.internal_model import augmented, augmented_output
+from flightfaux.examples.registry import ExampleOutput, example, tracking_variant, variant
+from flightfaux.models import ball_beam, rtac, van_der_pol
+from flightfaux.models.base import PseudoLinearModel
+from flightfaux.sim import Trajectory, simulate
+
+#: Command following: max |z| over the last 10 % below this fraction of the command amplitude.
+Z_TOL_FRACTION = 0.05
+#: Control and integration step of the continuous Example 6.5 [s].
+VDP_TRACKING_DT_S = 0.01
+#: The beam angle, measured besides yr = q in 6.8 and 6.9 (the C of (6.16)).
+BEAM_ANGLE = np.array([[0.0, 0.0, 1.0, 0.0]])
+
+SampleSignal = Callable[[int], float]
+
+
+# ---- the internal-model-based FPRE run shared by 6.6-6.10 ------------------------
+
+def _per_sample(fn: SampleSignal | None, Ts: float):
+    # The thesis writes discrete signals in the sample k; the loop passes t = k Ts.
+    return None if fn is None else (lambda t: np.array([fn(round(t / Ts))], dtype=float))
+
+
+def internal_model_run(plant: PseudoLinearModel, im: InternalModel, R1, R2, x0, *, steps: int,
+                       command: SampleSignal, disturbance: SampleSignal | None = None,
+                       V1=None, V2=None, extra_measurement: bool = True,
+                       P0: str = "are", Q0: str = "are") -> Trajectory:
+    """One internal-model-based FPRE run of Section 6.2.2 on the Euler plant ``plant``.
+
+    Full-state feedback (3.40), (3.44), (3.45) when ``V1`` is None; otherwise the
+    output-feedback compensator (3.76)-(3.80) measuring y_meas = [H; C] x (6.16),
+    or yr alone when ``extra_measurement`` is False.  ``P0``/``Q0``: "are" starts
+    the difference Riccati equations from the DARE (3.43)/(3.75) solutions Pa, Qa at
+    Aa(x0), Ba(x0), Ca(x0), as the thesis does; "identity" from I.  ``command`` and
+    ``disturbance`` are functions of the sample k; xa,0 = 0.
+    """
+    if P0 not in ("are", "identity") or Q0 not in ("are", "identity"):
+        raise ValueError(f"P0 and Q0 must be 'are' or 'identity', got {P0!r}, {Q0!r}")
+    x0 = np.asarray(x0, dtype=float)
+    na = plant.n + im.n
+    Aa, Ba = augmented(plant.A(x0), plant.B(x0), plant.H, im)
+    Pa0 = riccati.dare(Aa, Ba, R1, R2) if P0 == "are" else np.eye(na)
+    law = RiccatiLaw("fpre", R1, R2, discrete=True, P0=Pa0)
+    estimator = None
+    output_feedback = V1 is not None
+    if output_feedback:
+        Ca = augmented_output(plant, im, x0, extra_measurement)
+        Qa0 = riccati.dare(Aa.T, Ca.T, V1, V2) if Q0 == "are" else np.eye(na)
+        estimator = RiccatiLaw("fpre", V1, V2, discrete=True, P0=Qa0)
+    policy = InternalModelControl(plant, im, law, estimator,
+                                  extra_measurement=extra_measurement)
+
+    def measure(x):  # y_meas = [yr; y] of (6.16)
+        return np.concatenate([plant.H @ x, plant.C(x) @ x]) if extra_measurement else plant.H @ x
+
+    Ts = plant.discrete_dt
+    return simulate(plant, policy, x0, steps=steps, command=_per_sample(command, Ts),
+                    disturbance=_per_sample(disturbance, Ts), measure=measure,
+                    full_state=not output_feedback)
+
+
+def _tracking_variants(trajs: dict[str, Trajectory], R1x, amplitude: float) -> dict[str, dict]:
+    """summary variants: command following within Z_TOL_FRACTION of the amplitude."""
+    out = {}
+    for name, tr in trajs.items():
+        weight = 1.0 if tr.discrete else tr.dt  # sum or integral, as Js and Jc
+        Jz = None if tr.z is None else float(np.sum(tr.z ** 2)) * weight
+        out[name] = tracking_variant(tr, R1x, Z_TOL_FRACTION * amplitude, Jz=Jz)
+    return out
+
+
+def _figures(trajs: dict[str, Trajectory], title: str, key: str) -> dict:
+    return {f"{key}_states": plots.states(trajs, f"{title}: states", command_row=0),
+            f"{key}_input": plots.inputs(trajs, f"{title}: input and error", error=True)}
+
+
+# ---- Example 6.5 ---------------------------------------------------------------
+
+def vdp_tracking_runs(step_horizon_s: float = 20.0,
+                      harmonic_horizon_s: float = 60.0) -> dict[str, Trajectory]:
+    """Example 6.5's two runs of the tracking FPRE (6.8)-(6.11) from P(0) = I2, g(0) = 0, x0 = 0.
+
+    "step": r = 1 from t = 1 s, d = 1 from t = 10 s, R1 = 1, R2 = 0.01 (Fig. 6.9);
+    "harmonic": r = sin(0.5 t), d = 0.1 cos(5 t), R1 = 100, R2 = 0.01 (Fig. 6.10).
+    """
+    plant = van_der_pol.model().using("A1")
+    dt = VDP_TRACKING_DT_S
+    cases = {
+        "step": (1.0, step_horizon_s, lambda t: np.array([1.0 if t >= 1.0 else 0.0]),
+                 lambda t: np.array([1.0 if t >= 10.0 else 0.0])),
+        "harmonic": (100.0, harmonic_horizon_s, lambda t: np.array([np.sin(0.5 * t)]),
+                     lambda t: np.array([0.1 * np.cos(5.0 * t)])),
+    }
+    runs = {}
+    for name, (R1, horizon_s, command, disturbance) in cases.items():
+        policy = Tracking(plant, "fpre", R1, 0.01, dt=dt, P0=np.eye(2), g0=np.zeros(2))
+        runs[name] = simulate(plant, policy, np.zeros(2), steps=round(horizon_s / dt), dt=dt,
+                              command=command, disturbance=disturbance)
+    return runs
+
+
+@example("6.5", "Tracking FPRE control of the Van der Pol oscillator (step and harmonic)")
+def example_6_5() -> ExampleOutput:
+    runs = vdp_tracking_runs()
+    V = van_der_pol.H.T @ van_der_pol.H  # (5.57) per unit R1; scaled per case below
+    variants = {"step": tracking_variant(runs["step"], 1.0 * V, Z_TOL_FRACTION),
+                "harmonic": tracking_variant(runs["harmonic"], 100.0 * V, Z_TOL_FRACTION)}
+    figures = {}
+    for name, tr in runs.items():
+        figures.update(_figures({"FPRE": tr}, f"Example 6.5, {name} command", name))
+    return ExampleOutput(
+        variants=variants, figures=figures, trajectories=runs,
+        notes=["continuous time with control step dt = 0.01 s (not given in the thesis)",
+               "step: the tracking law has no integral action; the error settles at the "
+               "LQ tracker's static offset (0.0099 for R1 = 1, R2 = 0.01), below the 5 % "
+               "tolerance",
+               "harmonic: g of (6.11) is integrated forward and lags the command; the "
+               "periodic error (max ~0.15) does not go to zero, so converged is false",
+               "Js: (2.94) with V = H^T R1 H (5.57); Jc: (2.95)"],
+        extra={"dt_s": VDP_TRACKING_DT_S, "z_tol_fraction": Z_TOL_FRACTION})
+
+
+# ---- Example 6.6: Van der Pol --------------------------------------------------
+
+VDP_IM_X0 = np.array([0.5, 0.5])
+VDP_OMEGA_COMMAND, VDP_OMEGA_DISTURBANCE = 0.01, 0.05  # rad/sample
+
+
+def vdp_internal_model_run(sdc: str, output_feedback: bool, *, steps: int = 5000,
+                           R2: float = 1e8, mu: float = 0.15) -> Trajectory:
+    """Example 6.6: r_k = sin(0.01 k), d_k = cos(0.05 k), R1 = V1 = I6, V2 = 1, Pa,0 = Pa, Qa,0 = Qa
+
+    ``mu`` other than the thesis's 0.15 serves the linear-limit check of the tests.
+    """
+    plant = van_der_pol.model(mu=mu).using(sdc).euler(van_der_pol.TS_S)
+    im = cascade(oscillator(VDP_OMEGA_COMMAND), oscillator(VDP_OMEGA_DISTURBANCE))
+    R1 = np.eye(plant.n + im.n)
+    ofb = {"V1": R1, "V2": np.eye(1)} if output_feedback else {}
+    return internal_model_run(plant, im, R1, R2, VDP_IM_X0, steps=steps,
+                              command=lambda k: np.sin(VDP_OMEGA_COMMAND * k),
+                              disturbance=lambda k: np.cos(VDP_OMEGA_DISTURBANCE * k),
+                              extra_measurement=False, **ofb)
+
+
+@example("6.6", "Internal-model-based FPRE control of the Van der Pol oscillator")
+def example_6_6() -> ExampleOutput:
+    variants, figures, trajectories = {}, {}, {}
+    for ofb, label in ((False, "full-state"), (True, "output")):
+        trajs = {sdc: vdp_internal_model_run(sdc, ofb) for sdc in ("A1", "A2")}
+        variants.update({f"{sdc} {label}": v for sdc, v in
+                         _tracking_variants(trajs, np.eye(2), 1.0).items()})
+        trajectories.update({f"{sdc} {label}": tr for sdc, tr in trajs.items()})
+        figures.update(_figures(trajs, f"Example 6.6, {label} feedback", label))
+    return ExampleOutput(
+        variants=variants, figures=figures, trajectories=trajectories,
+        notes=["R2 = 1e8: Pa from the DARE solved with weights normalised by R2 "
+               "(scipy fails on the unscaled problem)",
+               "z levels off at ~3e-4 (full state) and ~4e-3 (output): harmonics made by "
+               "the nonlinearity are not in the internal model; with mu -> 0 z -> 1e-12",
+               "Js: (2.94) on the plant state (the plant block of R1 = I6)"],
+        extra={"z_tol_fraction": Z_TOL_FRACTION})
+
+
+# ---- Example 6.7: RTAC ---------------------------------------------------------
+
+RTAC_IM_X0 = np.array([0.05, 0.0, np.pi / 6, 0.0])
+RTAC_OMEGA = 0.007  # rad/sample = 7 rad/s
+RTAC_R1 = np.diag([1e3] * 4 + [1e-3] * 2)
+RTAC_V1, RTAC_V2 = np.diag([1.0] * 4 + [1e4] * 2), np.eye(2)
+RTAC_STEPS = 20000
+
+
+def rtac_arm_demand(amplitude_m: float, omega_rad_per_s: float, disturbance_n: complex = 0j,
+                    plant: PseudoLinearModel | None = None) -> float:
+    """The fundamental amplitude of sin(theta) that steady cart motion q = a sin(w t) needs, (5.31).
+
+    (5.31) reads (M + m) q'' + b q' + k q - d = -m e d^2(sin theta)/dt^2, so in phasors
+    (q = Im(a e^{jwt}), d = Im(d^ e^{jwt})) sin(theta) needs the fundamental
+    |(k - (M + m) w^2 + j b w) a - d^| / (m e w^2).  A signal bounded by 1 has a
+    fundamental of at most 4/pi, so a demand above that cannot be met.
+    """
+    p = (plant or rtac.model()).params
+    w = omega_rad_per_s
+    me = p["m_kg"] * p["e_m"]
+    impedance = p["k_n_per_m"] - (p["M_kg"] + p["m_kg"]) * w ** 2 + 1j * p["b_n_s_per_m"] * w
+    return float(abs(impedance * amplitude_m - disturbance_n) / (me * w ** 2))
+
+
+def rtac_internal_model_run(sdc: str, output_feedback: bool, *, amplitude_m: float = 0.015,
+                            omega: float = RTAC_OMEGA, disturbance_n: float = 0.1,
+                            x0=RTAC_IM_X0, steps: int = RTAC_STEPS) -> Trajectory:
+    """Example 6.7: r_k = a sin(Omega k), d_k = 0.1 cos(Omega k), Pa,0 = Qa,0 = I6.
+
+    Output feedback measures y_meas = [q, theta].
+    """
+    plant = rtac.model(C=rtac.C_ARM).using(sdc).euler(rtac.TS_S)
+    ofb = {"V1": RTAC_V1, "V2": RTAC_V2} if output_feedback else {}
+    return internal_model_run(plant, oscillator(omega), RTAC_R1, 1.0, x0, steps=steps,
+                              command=lambda k: amplitude_m * np.sin(omega * k),
+                              disturbance=lambda k: disturbance_n * np.cos(omega * k),
+                              P0="identity", Q0="identity", **ofb)
+
+
+#: Horizon of the amplitude/frequency map: half of 6.7's; the points that converge have by then.
+RTAC_MAP_STEPS = 10000
+
+
+def rtac_amplitude_frequency_map(n_amp: int, n_freq: int, *, steps: int = RTAC_MAP_STEPS):
+    """Fig. 6.15: which harmonic commands output feedback (SDC A1, d = 0) follows.
+
+    Amplitudes span [0.005, 0.12] m and frequencies [0.005, 0.02] rad/sample on an
+    n_amp x n_freq grid; each run starts at rest (x0 = 0: the thesis gives no x0) so
+    that only the command is tested.  Returns (amplitudes_m, omegas_rad_per_sample,
+    converged[n_amp, n_freq], metrics) with metrics "final_error_m" and "arm_demand"
+    (``rtac_arm_demand``; above 4/pi the command is unattainable).
+    """
+    amplitudes = np.linspace(0.005, 0.12, n_amp)
+    omegas = np.linspace(0.005, 0.02, n_freq)
+    converged = np.zeros((n_amp, n_freq), dtype=bool)
+    final_error = np.full((n_amp, n_freq), np.inf)
+    demand = np.zeros((n_amp, n_freq))
+    for i, a in enumerate(amplitudes):
+        for j, om in enumerate(omegas):
+            tr = rtac_internal_model_run("A1", True, amplitude_m=a, omega=om, disturbance_n=0.0,
+                                         x0=np.zeros(4), steps=steps)
+            v = tracking_variant(tr, np.eye(4), Z_TOL_FRACTION * a)
+            converged[i, j], final_error[i, j] = v["converged"], v["final_error"]
+            demand[i, j] = rtac_arm_demand(a, om / rtac.TS_S)
+    return amplitudes, omegas, converged, {"final_error_m": final_error, "arm_demand": demand}
+
+
+@example("6.7", "Internal-model-based FPRE control of the RTAC, and its amplitude/frequency map")
+def example_6_7() -> ExampleOutput:
+    variants, figures, trajectories = {}, {}, {}
+    R1x = RTAC_R1[:4, :4]
+    for ofb, label, sdcs in ((False, "full-state", ("A1", "A2", "A3", "A4")),
+                             (True, "output", ("A1",))):
+        trajs = {sdc: rtac_internal_model_run(sdc, ofb) for sdc in sdcs}
+        variants.update({f"{sdc} {label}": v for sdc, v in
+                         _tracking_variants(trajs, R1x, 0.015).items()})
+        trajectories.update({f"{sdc} {label}": tr for sdc, tr in trajs.items()})
+        figures.update(_figures(trajs, f"Example 6.7, {label} feedback, a = 0.015 m", label))
+    feasible = {"A1": rtac_internal_model_run("A1", False, amplitude_m=0.005)}
+    variants["A1 full-state a=0.005"] = _tracking_variants(feasible, R1x, 0.005)["A1"]
+    trajectories["A1 full-state a=0.005"] = feasible["A1"]
+    figures.update(_figures(feasible, "Example 6.7, full-state feedback, a = 0.005 m", "feasible"))
+
+    amps, omegas, ok, metrics = rtac_amplitude_frequency_map(3, 4)
+    W, A = np.meshgrid(omegas, amps)
+    figures["amplitude_frequency"] = plots.outcome_grid(
+        W * 1e3, A, ok, "Example 6.7 (Fig. 6.15): output feedback, SDC A1",
+        "Frequency (rad/sample) x 1e-3", "Amplitude (m)")
+    w = RTAC_OMEGA / rtac.TS_S
+    return ExampleOutput(
+        variants=variants, figures=figures, trajectories=trajectories,
+        notes=[f"a = 0.015 m at 7 rad/s against 0.1 N needs a fundamental of sin(theta) of "
+               f"{rtac_arm_demand(0.015, w, 0.1j):.2f} > 4/pi: unattainable, and no SDC follows it",
+               f"a = 0.005 m needs {rtac_arm_demand(0.005, w, 0.1j):.2f}: z falls steadily but "
+               "is not within 5 % after 20000 samples (R1 weighs the internal model by 1e-3)",
+               "output feedback shown for A1 only, to keep the run short",
+               f"amplitude/frequency map: coarse 3 x 4 grid, x0 = 0, d = 0, {RTAC_MAP_STEPS} "
+               "samples; every point whose arm demand exceeds 4/pi fails; near the natural "
+               "frequency (0.0095 rad/sample) 0.0625 m is followed, elsewhere not even "
+               "0.005 m within the horizon",
+               "Js: (2.94) on the plant state (plant block of R1)"],
+        extra={"amplitude_frequency_map": {"amplitudes_m": amps, "omegas_rad_per_sample": omegas,
+                                           "converged": ok, **metrics},
+               "z_tol_fraction": Z_TOL_FRACTION})
+
+
+# ---- Examples 6.8, 6.9: ball and beam -------------------------------------------
+
+BB_R1 = np.diag([1.0, 1e2, 1e2, 1e4, 0.1, 0.1])
+BB_V1, BB_V2 = np.diag([1.0] * 4 + [1e4] * 2), np.eye(2)
+BB_STEPS = 15000
+BB_AMPLITUDE_M = 0.1
+TRIANGLE_PERIOD_SAMPLES = 6000
+
+
+def triangle(k: int, amplitude: float = BB_AMPLITUDE_M,
+             period: int = TRIANGLE_PERIOD_SAMPLES) -> float:
+    """A triangular wave of the given amplitude and period (samples), zero at k = 0 and rising."""
+    return amplitude * 2.0 / np.pi * np.arcsin(np.sin(2.0 * np.pi * k / period))
+
+
+def ball_beam_run(sdc: str, output_feedback: bool, *, R2: float = 1e4, omega: float = 0.001,
+                  amplitude_m: float = BB_AMPLITUDE_M, command: str = "harmonic",
+                  P0: str = "are", steps: int = BB_STEPS) -> Trajectory:
+    """Example 6.8: r_k = a sin(Omega k) m, d_k = 2a cos(Omega k), y_meas = [q, theta], Pa,0 = Pa.
+
+    ``command="triangle"`` uses the triangular wave and the double integrator (3.56) with
+    d = 0; ``P0="identity"`` is Example 6.9's Pa,0 = I (Qa,0 = Qa either way).
+    ``amplitude_m`` other than 0.1 m serves the tests' amplitude scaling.
+    """
+    plant = ball_beam.model(C=BEAM_ANGLE).using(sdc).euler(ball_beam.TS_S)
+    if command == "harmonic":
+        im = oscillator(omega)
+        r = lambda k: amplitude_m * np.sin(omega * k)  # noqa: E731
+        d = lambda k: 2.0 * amplitude_m * np.cos(omega * k)  # noqa: E731
+    elif command == "triangle":
+        im, r, d = double_integrator(), (lambda k: triangle(k, amplitude_m)), None
+    else:
+        raise ValueError(f"command must be 'harmonic' or 'triangle', got {command!r}")
+    ofb = {"V1": BB_V1, "V2": BB_V2} if output_feedback else {}
+    x0 = ball_beam.X0 * amplitude_m / BB_AMPLITUDE_M
+    return internal_model_run(plant, im, BB_R1, R2, x0, steps=steps, command=r,
+                              disturbance=d, P0=P0, **ofb)
+
+
+@example("6.8", "Internal-model-based FPRE control of the ball and beam")
+def example_6_8() -> ExampleOutput:
+    R1x = BB_R1[:4, :4]
+    groups = {
+        "R2=1e4 full-state": {s: ball_beam_run(s, False) for s in
+                              ("A1", "A2", "A3", "A4", "A5", "A6")},
+        "R2=1e4 output": {"A1": ball_beam_run("A1", True)},
+        "R2=1e5 full-state": {"A4": ball_beam_run("A4", False, R2=1e5)},
+        "Omega=0.005 R2=1 output": {"A1": ball_beam_run("A1", True, R2=1.0, omega=0.005)},
+        "triangle output": {"A1": ball_beam_run("A1", True, R2=1.0, command="triangle")},
+    }
+    variants, figures, trajectories = {}, {}, {}
+    for group, trajs in groups.items():
+        for sdc, v in _tracking_variants(trajs, R1x, BB_AMPLITUDE_M).items():
+            variants[f"{sdc} {group}"] = v
+            trajectories[f"{sdc} {group}"] = trajs[sdc]
+        figures.update(_figures(trajs, f"Example 6.8, {group}", group))
+    u_peak = {name: float(np.max(np.abs(tr.u[len(tr.u) // 3:])))
+              for name, tr in trajectories.items()}
+    return ExampleOutput(
+        variants=variants, figures=figures, trajectories=trajectories,
+        notes=["the thesis's C = [0 0 1 0] is the beam angle measured besides yr = q (6.16)",
+               "d enters q'' directly (D1 = [0 1 0 0]^T), so its amplitude 0.2 is in m/s^2",
+               "z levels off (~1e-4 full state, ~2e-3 output): harmonics of the "
+               "nonlinearity; the residual falls like the amplitude to the fourth power",
+               "R2 = 1e4: A4-A6 show bursts of large control; R2 = 1e5 removes them",
+               "to keep the run short: output feedback and the Omega = 0.005 case for A1 only, "
+               "R2 = 1e5 for A4 only; triangle period 6000 samples (not given)",
+               "Js: (2.94) on the plant state (plant block of R1)"],
+        extra={"u_peak_after_first_third": u_peak, "z_tol_fraction": Z_TOL_FRACTION})
+
+
+@example("6.9", "Ball and beam: FPRE from Pa,0 = I against Pa,0 = Pa")
+def example_6_9() -> ExampleOutput:
+    trajs = {"Pa0=I": ball_beam_run("A1", True, P0="identity"),
+             "Pa0=Pa": ball_beam_run("A1", True, P0="are")}
+    return ExampleOutput(
+        variants=_tracking_variants(trajs, BB_R1[:4, :4], BB_AMPLITUDE_M),
+        figures=_figures(trajs, "Example 6.9, output feedback, SDC A1", "initial_condition"),
+        trajectories=trajs,
+        notes=["Example 6.8's harmonic case (Omega = 0.001, R2 = 1e4), output feedback, "
+               "Qa,0 = Qa for both",
+               "Pa,0 = I diverges within 0.35 s: at x0 the plant has a real pole at +21 rad/s "
+               "and the FPRE started from I builds up its gain too slowly (thesis: both "
+               "converge at the same rate)",
+               "Js: (2.94) on the plant state (plant block of R1)"],
+        extra={"z_tol_fraction": Z_TOL_FRACTION})
+
+
+# ---- Examples 6.10, 6.11: domains of attraction ---------------------------------
+
+VDP_DOA_STEPS = 1000
+VDP_DOA_Z_TOL = 1e-3  # the integrator rejects steps exactly: demand 0.1 % of the unit step
+BB_DOA_STEPS = 10000
+BB_DOA_X_TOL = 0.05  # m, m/s, rad, rad/s: from starts up to 60 m, the decay is well under way
+BB_DOA_R1, BB_DOA_R2 = np.diag([1e2, 1e3, 1e3, 1e3]), 1e3
+
+
+def _vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
+    """Example 6.10: output feedback (y = q), integrator internal model, r = d = 1 from k = 0."""
+    plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
+    R1 = 10.0 * np.eye(plant.n + 1)
+    return internal_model_run(plant, integrator(), R1, 1.0, x0, steps=steps,
+                              command=lambda k: 1.0, disturbance=lambda k: 1.0,
+                              V1=np.eye(plant.n + 1), V2=0.1 * np.eye(1),
+                              extra_measurement=False)
+
+
+def _ball_beam_doa_run(x0, feedback: str, steps: int = BB_DOA_STEPS) -> Trajectory:
+    """Example 6.11: FPRE regulation (Section 6.1), full state or measuring [q, theta]
+    ("output") or q only ("position")."""
+    x0 = np.asarray(x0, dtype=float)
+    C = {"full-state": ball_beam.C, "output": ball_beam.C, "position": ball_beam.H}[feedback]
+    plant = ball_beam.model(C=C).using("A1").euler(ball_beam.TS_S)
+    law = RiccatiLaw("fpre", BB_DOA_R1, BB_DOA_R2, discrete=True, P0="are")
+    if feedback == "full-state":
+        policy = StateFeedback(plant, law)
+    else:
+        V2 = 1e2 * np.eye(C.shape[0])
+        estimator = RiccatiLaw("fpre", np.eye(4), V2, discrete=True, P0="are")
+        # xa,0 keeps the measured components of x0 and zeros the others.
+        xhat0 = x0 * np.any(C != 0, axis=0)
+        policy = ObserverCompensator(plant, law, estimator, xhat0)
+    # A ball beyond 1 km has left any domain of attraction: end such runs early.
+    return simulate(plant, policy, x0, steps=steps, full_state=feedback == "full-state",
+                    divergence=1e3)
+
+
+def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "output",
+                         steps: int | None = None):
+    """Examples 6.10 / 6.11: which initial states on a grid_n x grid_n grid converge.
+
+    "6.10": Van der Pol, x0 in [-10, 10]^2, output feedback of ``_vdp_doa_run``;
+    converged = max |z| over the last 10 % < VDP_DOA_Z_TOL.
+    "6.11": ball and beam, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s, theta = thetadot = 0,
+    ``feedback`` "full-state" or "output" (q and theta measured);
+    converged = ||x_final|| < BB_DOA_X_TOL.
+    ``steps`` overrides the horizon (VDP_DOA_STEPS, BB_DOA_STEPS).
+    Returns (X1, X2, converged, metrics) with metrics "final_error" (grid) and
+    "paths" (the (x1, x2) path of each run, every 10th sample).
+    """
+    if example_id == "6.10":
+        x1, x2 = np.linspace(-10, 10, grid_n), np.linspace(-10, 10, grid_n)
+    elif example_id == "6.11":
+        if feedback not in ("full-state", "output"):
+            raise ValueError(f"6.11 feedback must be 'full-state' or 'output', got {feedback!r}")
+        x1, x2 = np.linspace(0, 60, grid_n), np.linspace(-15, 5, grid_n)
+    else:
+        raise ValueError(f"domain of attraction is defined for '6.10' and '6.11', "
+                         f"not {example_id!r}")
+    X1, X2 = np.meshgrid(x1, x2)
+    converged = np.zeros(X1.shape, dtype=bool)
+    final_error = np.full(X1.shape, np.inf)
+    paths = []
+    for idx in np.ndindex(X1.shape):
+        if example_id == "6.10":
+            tr = _vdp_doa_run([X1[idx], X2[idx]], steps or VDP_DOA_STEPS)
+            v = tracking_variant(tr, np.eye(2), VDP_DOA_Z_TOL)
+        else:
+            tr = _ball_beam_doa_run([X1[idx], X2[idx], 0.0, 0.0], feedback,
+                                    steps or BB_DOA_STEPS)
+            v = variant(tr, np.eye(4), converged=tr.final_state_norm() < BB_DOA_X_TOL,
+                        final_error=tr.final_state_norm())
+        converged[idx], final_error[idx] = v["converged"], v["final_error"]
+        paths.append(tr.x[::10, :2])
+    return X1, X2, converged, {"final_error": final_error, "paths": paths}
+
+
+@example("6.10", "Domain of attraction of the Van der Pol oscillator under output feedback")
+def example_6_10(grid_n: int = 7) -> ExampleOutput:
+    X1, X2, ok, metrics = domain_of_attraction("6.10", grid_n)
+    fig = plots.outcome_grid(X1, X2, ok, "Example 6.10: initial states (o converged, x not)",
+                             "q", "qdot_per_s", paths=metrics["paths"])
+    return ExampleOutput(
+        variants={"output": {"converged": bool(ok.all()),
+                             "final_error": float(np.max(metrics["final_error"])),
+                             "Js": float("nan"), "Jc": float("nan"),
+                             "fraction_converged": float(ok.mean())}},
+        figures={"domain_of_attraction": fig},
+        notes=[f"{grid_n} x {grid_n} grid of [-10, 10]^2, {VDP_DOA_STEPS} samples each",
+               "weights of Example 5.3 (R1 = 10 I3, R2 = 1, V1 = I3, V2 = 0.1), integrator "
+               "internal model, SDC A1, r = d = 1 from k = 0 (the thesis gives no times)",
+               "the unmatched disturbance forces x2 -> -d: the state goes to [1, -1]",
+               "Js, Jc are not defined for a grid of runs (NaN)"],
+        extra={"converged_grid": ok, "final_error_grid": metrics["final_error"]})
+
+
+@example("6.11", "Domain of attraction of the ball and beam")
+def example_6_11(grid_n: int = 3) -> ExampleOutput:
+    variants, figures, extra = {}, {}, {}
+    for feedback in ("full-state", "output"):
+        X1, X2, ok, metrics = domain_of_attraction("6.11", grid_n, feedback=feedback)
+        figures[f"domain_{feedback}"] = plots.outcome_grid(
+            X1, X2, ok, f"Example 6.11, {feedback} feedback", "x1,0 (m)", "x2,0 (m/s)")
+        variants[feedback] = {"converged": bool(ok.all()),
+                              "final_error": float(np.max(metrics["final_error"])),
+                              "Js": float("nan"), "Jc": float("nan"),
+                              "fraction_converged": float(ok.mean())}
+        extra[f"converged_grid_{feedback}"] = ok
+        extra[f"final_error_grid_{feedback}"] = metrics["final_error"]
+    position = {f"x1,0={x1:g}": _ball_beam_doa_run([x1, 0.0, 0.0, 0.0], "position")
+                for x1 in np.linspace(20, 60, 3)}
+    for name, tr in position.items():
+        variants[f"position-only {name}"] = variant(
+            tr, BB_DOA_R1, converged=tr.final_state_norm() < BB_DOA_X_TOL,
+            final_error=tr.final_state_norm())
+    figures["position_only_phase"] = plots.phase(position, "Example 6.11, q measured only")
+    return ExampleOutput(
+        variants=variants, figures=figures,
+        notes=[f"{grid_n} x {grid_n} grid, {BB_DOA_STEPS} samples each: coarse, to keep the "
+               "run short",
+               "position only: x1,0 in {20, 40, 60} m, x2,0 = 0, V2 = 100",
+               f"converged: ||x_final|| < {BB_DOA_X_TOL}",
+               "runs whose state leaves |x| < 1e3 are ended early as diverged",
+               "Pa,0, Qa,0: the DARE at the controller's first point (not given in the thesis)",
+               "SDC A1 (not given in the thesis)",
+               "Js, Jc of the grids are not defined (NaN); the position-only runs carry theirs"],
+        extra=extra)
