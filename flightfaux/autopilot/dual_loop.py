@@ -43,13 +43,15 @@ class Weights:
     """R1 on the tracking errors and R2 on the input deviations of each loop, as diagonals.
 
     The defaults are flightfaux's (see docs/decisions.md): Bryson-style scales
-    (R1 = 1/error^2, R2 = 1/input^2) that put the inner loop's closed-loop poles
-    near -0.5 to -15 rad/s and the outer loop's near -0.5 to -3 rad/s, inside
-    what a 120 Hz loop can realise.  :data:`THESIS_WEIGHTS` are (7.46)-(7.49).
+    (R1 = 1/error^2, R2 = 1/input^2).  The inner loop's fastest poles (pitch, then
+    roll) grow with dynamic pressure: about -9 and -5 rad/s at 25 m/s, -25 and -14
+    at 40 m/s, -58 and -32 at 60 m/s, so |lambda| dt stays below 0.5 at 120 Hz up to
+    60 m/s; the outer loop's lie near -0.5 to -3 rad/s.  :data:`THESIS_WEIGHTS` are
+    (7.46)-(7.49).
     """
 
     R1_in: tuple = (1.0, 10.0, 10.0, 400.0, 2000.0, 2000.0)  # u v w p q r
-    R2_in: tuple = (100.0, 100.0, 100.0, 1e-4)               # da de dr T
+    R2_in: tuple = (4000.0, 400.0, 4000.0, 1e-4)             # da de dr T
     R1_out: tuple = (100.0, 100.0, 25.0, 0.25)               # phi theta psi h
     R2_out: tuple = (1000.0, 1000.0, 25.0, 25.0, 25.0)       # v w p q r
 
