@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Set up the project's virtual environment (.venv) if needed, then run a task in it.
 
-    python3 tasks.py demo     # the main job: fly the thesis's coordinated turn
+    python3 tasks.py demo     # the main job: fly the thesis's coordinated turn, cases 1 and 2
     python3 tasks.py test     # the whole test suite
     python3 tasks.py run ARGS # any flightfaux command, e.g. `run example 5.2`
 
@@ -49,16 +49,21 @@ def main(argv: list[str]) -> int:
         print(__doc__)
         return 0 if argv else 2
     task, rest = argv[0], argv[1:]
-    tasks = {
-        "demo": ["-m", "flightfaux", "fly", "coordinated-turn", *rest],
-        "test": ["-m", "pytest", "-q", *rest] if rest else ["-m", "pytest", "-q"],
-        "run": ["-m", "flightfaux", *rest],
+    tasks = {  # each task: the commands to run in .venv, in order
+        "demo": [["-m", "flightfaux", "fly", case, *rest]
+                 for case in ("coordinated-turn", "coordinated-turn-turbulent")],
+        "test": [["-m", "pytest", "-q", *rest]],
+        "run": [["-m", "flightfaux", *rest]],
     }
     if task not in tasks:
         print(f"tasks: unknown task {task!r}; choose one of {', '.join(tasks)}", file=sys.stderr)
         return 2
     py = ensure_env()
-    return subprocess.run([py, *tasks[task]], cwd=ROOT).returncode
+    for command in tasks[task]:
+        rc = subprocess.run([py, *command], cwd=ROOT).returncode
+        if rc:
+            return rc
+    return 0
 
 
 if __name__ == "__main__":
