@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sdc_checks import assert_euler_view, assert_exact_sdcs
 
 from flightfaux.models import ball_beam
 from flightfaux.models.base import numerical_jacobian
@@ -33,14 +35,7 @@ def test_f_solves_the_equations_of_motion(x, u, d):
 @given(x=states, u=box, d=box)
 def test_exact_sdcs_reproduce_f(x, u, d):
     assert MODEL.exact == {f"A{i}" for i in range(1, 7)} == set(MODEL.parameterizations)
-    Bx, D1 = MODEL.B(x), MODEL.D1(x)
-    f = MODEL.rhs(x, [u], [d])
-    for name in MODEL.parameterizations:
-        A = MODEL.A_continuous(x, name=name)
-        # Only rounding (a dozen operations of ~1e-16 each, sin(x3)/x3 included)
-        # separates the sides: 1e-9 of the summed terms' size is loose, a wrong entry O(1).
-        scale = np.abs(A) @ np.abs(x) + np.abs(Bx).ravel() * abs(u) + np.abs(D1).ravel() * abs(d) + 1.0
-        assert np.all(np.abs(A @ x + Bx[:, 0] * u + D1[:, 0] * d - f) <= 1e-9 * scale), name
+    assert_exact_sdcs(MODEL, x, u, d, MODEL.parameterizations)
 
 
 @settings(max_examples=200, deadline=None)
@@ -101,15 +96,7 @@ def test_outputs_and_disturbance():
 @settings(max_examples=100, deadline=None)
 @given(x=states, u=box, d=box)
 def test_euler_view(x, u, d):
-    Ts = ball_beam.TS_S
-    disc = MODEL.euler(Ts)
-    expected = x + Ts * MODEL.rhs(x, [u], [d])
-    assert np.allclose(disc.step(x, [u], [d]), expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))
-    # (3.62): I + Ts A, Ts B, Ts D1 reproduce the Euler step for every SDC.
-    for name in MODEL.parameterizations:
-        m = disc.using(name)
-        step = m.A(x) @ x + m.B(x)[:, 0] * u + m.D1(x)[:, 0] * d
-        assert np.allclose(step, expected, rtol=1e-9, atol=1e-9)
+    assert_euler_view(MODEL, ball_beam.TS_S, x, u, d, MODEL.parameterizations)
 
 
 def test_factory_overrides_and_errors():

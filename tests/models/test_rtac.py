@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sdc_checks import assert_euler_view, assert_exact_sdcs
 
 from flightfaux.models import rtac
 from flightfaux.models.base import numerical_jacobian
@@ -36,15 +38,7 @@ def test_f_solves_the_equations_of_motion(x, u, d):
 @given(x=states, u=box, d=box)
 def test_exact_sdcs_reproduce_f(x, u, d):
     assert MODEL.exact == {"A1", "A2", "A3", "A4"}
-    Bx, D1 = MODEL.B(x), MODEL.D1(x)
-    f = MODEL.rhs(x, [u], [d])
-    for name in sorted(MODEL.exact):
-        A = MODEL.A_continuous(x, name=name)
-        # Only rounding separates the two sides (a few dozen operations of ~1e-16 each,
-        # sin(x3)/x3 included), so 1e-9 of the summed terms' size is loose; a wrong
-        # entry or sign would be O(1).
-        scale = np.abs(A) @ np.abs(x) + np.abs(Bx).ravel() * abs(u) + np.abs(D1).ravel() * abs(d) + 1.0
-        assert np.all(np.abs(A @ x + Bx[:, 0] * u + D1[:, 0] * d - f) <= 1e-9 * scale), name
+    assert_exact_sdcs(MODEL, x, u, d, sorted(MODEL.exact))
 
 
 @settings(max_examples=200, deadline=None)
@@ -125,15 +119,7 @@ def test_measurements_and_command_output():
 @settings(max_examples=100, deadline=None)
 @given(x=states, u=box, d=box)
 def test_euler_view(x, u, d):
-    Ts = rtac.TS_S
-    disc = MODEL.euler(Ts)
-    expected = x + Ts * MODEL.rhs(x, [u], [d])
-    assert np.allclose(disc.step(x, [u], [d]), expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))
-    # (3.62): I + Ts A, Ts B, Ts D1 reproduce the Euler step for every exact SDC.
-    for name in sorted(MODEL.exact):
-        m = disc.using(name)
-        step = m.A(x) @ x + m.B(x)[:, 0] * u + m.D1(x)[:, 0] * d
-        assert np.allclose(step, expected, rtol=1e-9, atol=1e-9)
+    assert_euler_view(MODEL, rtac.TS_S, x, u, d, sorted(MODEL.exact))
 
 
 def test_factory_overrides_and_errors():

@@ -2,8 +2,10 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
+from sdc_checks import assert_euler_view, assert_exact_sdcs
 
 from flightfaux.models import van_der_pol
 from flightfaux.models.base import numerical_jacobian
@@ -20,14 +22,7 @@ states = st.tuples(box, box).map(np.array)
 @given(x=states, u=box, d=box)
 def test_exact_sdcs_reproduce_f(x, u, d):
     assert MODEL.exact == {"A1", "A2"}
-    Bx, D1 = MODEL.B(x), MODEL.D1(x)
-    f = MODEL.rhs(x, [u], [d])
-    for name in sorted(MODEL.exact):
-        A = MODEL.A_continuous(x, name=name)
-        # The two sides differ only by rounding of a handful of products (~1e-16 each),
-        # so 1e-9 of the size of the summed terms is loose, while any wrong entry is O(1).
-        scale = np.abs(A) @ np.abs(x) + np.abs(Bx).ravel() * abs(u) + np.abs(D1).ravel() * abs(d) + 1.0
-        assert np.all(np.abs(A @ x + Bx[:, 0] * u + D1[:, 0] * d - f) <= 1e-9 * scale), name
+    assert_exact_sdcs(MODEL, x, u, d, sorted(MODEL.exact))
 
 
 def test_jacobian_model_is_not_exact():
@@ -92,15 +87,7 @@ def test_disturbance_is_unmatched_and_outputs_pick_q():
 @settings(max_examples=100, deadline=None)
 @given(x=states, u=box, d=box)
 def test_euler_view(x, u, d):
-    Ts = van_der_pol.TS_S
-    disc = MODEL.euler(Ts)
-    expected = x + Ts * MODEL.rhs(x, [u], [d])
-    assert np.allclose(disc.step(x, [u], [d]), expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))
-    # (3.62): the discrete SDC form reproduces the Euler step as exactly as the continuous one.
-    for name in ("A1", "A2"):
-        d_sdc = disc.using(name)
-        step = d_sdc.A(x) @ x + d_sdc.B(x)[:, 0] * u + d_sdc.D1(x)[:, 0] * d
-        assert np.allclose(step, expected, rtol=1e-9, atol=1e-9)
+    assert_euler_view(MODEL, van_der_pol.TS_S, x, u, d, sorted(MODEL.exact))
 
 
 def test_factory_overrides_and_errors():
