@@ -197,12 +197,16 @@ def fpre_continuous_step(P, A, S, R1, dt: float) -> np.ndarray:
     """Integrate the forward Riccati equation (2.46) over dt with A, S frozen (RK4).
 
     The equation's linearisation has the eigenvalues lambda_i + lambda_j of
-    A - S P; the step is split so that 2 ||A - S P||_inf h stays within RK4's
+    A - S P; the step is split so that 2 max|eig(A - S P)| h stays within RK4's
     stability region (a fast closed loop would otherwise make P blow up
-    numerically rather than physically).  Raises RiccatiError on finite escape.
+    numerically rather than physically).  The eigenvalues, not a matrix norm:
+    for a structure in modal coordinates the norm is Omega^2 where the
+    eigenvalues are +-j Omega.  This bounds stability, not accuracy.  Raises
+    RiccatiError on finite escape.
     """
     with np.errstate(over="ignore", invalid="ignore"):  # escape is detected below
-        rate = 2.0 * np.linalg.norm(A - S @ P, np.inf)
+        M = A - S @ P
+        rate = 2.0 * np.max(np.abs(np.linalg.eigvals(M))) if np.all(np.isfinite(M)) else np.inf
         n = max(1, int(np.ceil(rate * dt / RK4_STABLE_STEP))) if np.isfinite(rate) else 1
         h = dt / n
         for _ in range(n):
@@ -241,18 +245,33 @@ def gramian(A, S, t: float) -> np.ndarray:
     return _sym(W_inf - E @ W_inf @ E.T)
 
 
-def fpre_closed_form(A, B, R1, R2, P0, t: float) -> np.ndarray:
-    """P(t) = P + e^{A_bar^T t}(P0 - P)[I + W(t)(P0 - P)]^-1 e^{A_bar t}, (2.48), LTI plants."""
+def fpre_closed_form(A, B, R1, R2, P0, t):
+    """P(t) = P + e^{A_bar^T t}(P0 - P)[I + W(t)(P0 - P)]^-1 e^{A_bar t}, (2.48), LTI plants.
+
+    ``t`` a number gives one n x n matrix; an array of times gives an array of
+    them (one ARE and one Lyapunov solve for all).
+    """
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
+    times = np.atleast_1d(np.asarray(t, dtype=float))
+    if np.any(times < 0):
+        raise ValueError(f"the closed form (2.48) holds for t >= 0, got t = {times.min()}")
     P = care(A, B, R1, R2)
     S = B @ np.linalg.solve(R2, B.T)
     Abar = A - S @ P
-    E = sla.expm(Abar * t)
+    W_inf = sla.solve_continuous_lyapunov(Abar, -S)  # (2.16)
     D = np.asarray(P0, dtype=float) - P
-    W = gramian(Abar, S, t)
-    return _sym(P + E.T @ D @ np.linalg.solve(np.eye(A.shape[0]) + W @ D, E))
+    n = A.shape[0]
+    out = np.empty((times.size, n, n))
+    for i, ti in enumerate(times):
+        E = sla.expm(Abar * ti)
+        W = W_inf - E @ W_inf @ E.T  # (2.13), as gramian()
+        out[i] = _sym(P + E.T @ D @ np.linalg.solve(np.eye(n) + W @ D, E))
+    return out[0] if np.ndim(t) == 0 else out
 
 
-def bpre_closed_form(A, B, R1, R2, Pf, t: float, tf: float) -> np.ndarray:
-    """The backward Riccati solution (2.5) at time t for final weight Pf at tf, (2.20)."""
-    return fpre_closed_form(A, B, R1, R2, Pf, tf - t)
+def bpre_closed_form(A, B, R1, R2, Pf, t, tf: float):
+    """The backward Riccati solution (2.5) at time(s) t <= tf for final weight Pf at tf, (2.20)."""
+    times = np.asarray(t, dtype=float)
+    if np.any(times > tf * (1 + 1e-12)):
+        raise ValueError(f"the BPRE solution (2.20) is defined on [0, tf = {tf}] only")
+    return fpre_closed_form(A, B, R1, R2, Pf, np.maximum(tf - times, 0.0))

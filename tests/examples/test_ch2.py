@@ -11,8 +11,7 @@ from flightfaux import riccati
 from flightfaux.control import RiccatiLaw
 from flightfaux.examples import ch2
 from flightfaux.examples.registry import run_example
-from flightfaux.examples.riccati_curves import (bpre_curve, bpre_schedule, fpre_curve,
-                                                sampled_loop_step)
+from flightfaux.examples.riccati_curves import bpre_schedule, sampled_loop_step
 from flightfaux.models import lti
 
 R1, R2 = np.eye(2), np.eye(1)
@@ -38,12 +37,12 @@ def test_closed_forms_2_20_and_2_48_match_integration_and_each_other(eq):
     backward = integrate(A, B, PF, (10.0, 0.0), t[::-1], -1)[::-1]
     scale = np.linalg.norm(PF, 2) + np.linalg.norm(riccati.care(A, B, R1, R2), 2)
     # DOP853 at rtol 1e-11 against a closed form built from expm: agreement to ~1e-9 of ||P||.
-    assert np.max(np.abs(fpre_curve(A, B, R1, R2, PF, t) - forward)) < 1e-8 * scale
-    assert np.max(np.abs(bpre_curve(A, B, R1, R2, PF, t, 10.0) - backward)) < 1e-8 * scale
+    assert np.max(np.abs(riccati.fpre_closed_form(A, B, R1, R2, PF, t) - forward)) < 1e-8 * scale
+    assert np.max(np.abs(riccati.bpre_closed_form(A, B, R1, R2, PF, t, 10.0) - backward)) < 1e-8 * scale
     # Example 2.3's remark: FPRE on [0, 10] is the mirror image of BPRE with tf = 10.
     assert np.max(np.abs(forward - backward[::-1])) < 1e-8 * scale
     # The batch closed form is the core's one-point formula, evaluated with one ARE solve.
-    assert np.allclose(fpre_curve(A, B, R1, R2, PF, [3.0])[0],
+    assert np.allclose(riccati.fpre_closed_form(A, B, R1, R2, PF, [3.0])[0],
                        riccati.fpre_closed_form(A, B, R1, R2, PF, 3.0), rtol=1e-12, atol=1e-12)
 
 

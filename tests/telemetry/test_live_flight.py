@@ -1,7 +1,6 @@
 """A real JSBSim flight streamed by `flightfaux fly` to a pymavlink ground station in another
 process and recorded to Rerun: what arrives equals telemetry.csv."""
 
-import math
 import subprocess
 import sys
 
