@@ -80,6 +80,20 @@ def _validated(P, closed_loop_eigs, stable, what: str) -> np.ndarray:
 CARE_TOL = 1e-9  # relative residual accepted from the fast path before falling back to scipy
 
 
+def _from_stable_subspace(V, stable, n: int):
+    """P = X2 X1^-1 from the eigenvectors [X1; X2] of the n stable eigenvalues, or None."""
+    if stable.sum() != n:
+        return None
+    X1, X2 = V[:n, stable], V[n:, stable]
+    try:
+        P = np.linalg.solve(X1.T, X2.T).T
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(P)) or np.abs(P.imag).max() > 1e-8 * max(np.abs(P).max(), 1.0):
+        return None
+    return _sym(P.real)
+
+
 def _care_hamiltonian(A, S, R1):
     """P from the stable eigenvectors of the Hamiltonian [[A, -S], [-R1, -A^T]], or None.
 
@@ -93,17 +107,7 @@ def _care_hamiltonian(A, S, R1):
     if np.any(np.abs(w.real) <= 1e-10 * scale):
         raise RiccatiError("CARE has no stabilising solution: the Hamiltonian has eigenvalues "
                            "on the imaginary axis (an uncontrollable or unobservable mode there)")
-    stable = w.real < 0
-    if stable.sum() != n:
-        return None
-    X1, X2 = V[:n, stable], V[n:, stable]
-    try:
-        P = np.linalg.solve(X1.T, X2.T).T
-    except np.linalg.LinAlgError:
-        return None
-    if not np.all(np.isfinite(P)) or np.abs(P.imag).max() > 1e-8 * max(np.abs(P).max(), 1.0):
-        return None
-    return _sym(P.real), w[stable]
+    return _from_stable_subspace(V, w.real < 0, n)
 
 
 def care(A, B, R1, R2) -> np.ndarray:
@@ -116,11 +120,9 @@ def care(A, B, R1, R2) -> np.ndarray:
     """
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
     S = B @ np.linalg.solve(R2, B.T)
-    fast = _care_hamiltonian(A, S, R1)
-    if fast is not None:
-        P, eigs = fast
-        if care_residual(P, A, B, R1, R2) <= CARE_TOL:
-            return P
+    P = _care_hamiltonian(A, S, R1)
+    if P is not None and care_residual(P, A, B, R1, R2) <= CARE_TOL:
+        return P
     try:
         P = sla.solve_continuous_are(A, B, R1, R2)
     except (np.linalg.LinAlgError, ValueError) as exc:
@@ -151,17 +153,7 @@ def _dare_symplectic(A, B, R1, R2):
         raise RiccatiError("DARE has no stabilising solution: the symplectic matrix has "
                            "eigenvalues on the unit circle (an uncontrollable or unobservable "
                            "mode there)")
-    stable = mod < 1.0
-    if stable.sum() != n:
-        return None
-    X1, X2 = V[:n, stable], V[n:, stable]
-    try:
-        P = np.linalg.solve(X1.T, X2.T).T
-    except np.linalg.LinAlgError:
-        return None
-    if not np.all(np.isfinite(P)) or np.abs(P.imag).max() > 1e-8 * max(np.abs(P).max(), 1.0):
-        return None
-    return _sym(P.real)
+    return _from_stable_subspace(V, mod < 1.0, n)
 
 
 def dare(A, B, R1, R2) -> np.ndarray:

@@ -16,8 +16,15 @@ from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
 from flightfaux.aircraft import eom
-from flightfaux.aircraft.jsbsim_plant import (FT_M, LBF_N, X_IN, X_OUT, JSBSimAircraft,
-                                              StateIndex, default_root)
+from flightfaux.aircraft.jsbsim_plant import (
+    FT_M,
+    LBF_N,
+    X_IN,
+    X_OUT,
+    JSBSimAircraft,
+    StateIndex,
+    default_root,
+)
 from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()

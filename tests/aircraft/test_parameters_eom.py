@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from envelope import envelope_states
 from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
@@ -13,19 +14,6 @@ from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()
 RHO = isa_density_kgpm3(1000.0)
-
-
-def random_flight_states(n, seed):
-    """States in the envelope: 18-83 m/s, |alpha|, |beta| <= 15 deg, rates <= 1 rad/s."""
-    rng = np.random.default_rng(seed)
-    for _ in range(n):
-        V = rng.uniform(18.0, 83.0)
-        alpha, beta = rng.uniform(-0.26, 0.26, 2)
-        uvw = V * np.array([math.cos(alpha) * math.cos(beta), math.sin(beta),
-                            math.sin(alpha) * math.cos(beta)])
-        x = np.concatenate([uvw, rng.uniform(-1, 1, 3), rng.uniform([-1, -0.5, -3, 500],
-                                                                      [1, 0.5, 3, 1500])])
-        yield x, rng.uniform(P.controls_min, P.controls_max)
 
 
 def test_isa_density_matches_the_standard_table():
@@ -65,7 +53,7 @@ def test_inertia_constants_solve_the_rotational_equations():
 def test_dynamics_is_newton_euler_in_vector_form():
     """(7.1)-(7.6) against m (vdot + w x v) = F + m g and J wdot + w x J w = M."""
     J = P.inertia_matrix_kgm2
-    for x, u in random_flight_states(50, seed=2):
+    for x, u in envelope_states(50, seed=2):
         g_body = eom.gravity_body_mps2(P.g_mps2, x[6], x[7])
         alphadot = 0.3
         xdot = eom.dynamics(P, x[:6], u, RHO, g_body, alphadot_rps=alphadot)
@@ -80,7 +68,7 @@ def test_dynamics_is_newton_euler_in_vector_form():
 
 def test_alphadot_is_solved_consistently():
     """With alphadot=None the returned accelerations reproduce the alphadot used, d/dt atan2(w, u)."""
-    for x, u in random_flight_states(30, seed=3):
+    for x, u in envelope_states(30, seed=3):
         g_body = eom.gravity_body_mps2(P.g_mps2, x[6], x[7])
         xdot = eom.dynamics(P, x[:6], u, RHO, g_body)
         h = 1e-6

@@ -1,28 +1,15 @@
 """The inner (7.17)-(7.25) and outer (7.28)-(7.30) SDC models against the equations of motion."""
 
-import math
 
 import numpy as np
 import pytest
+from envelope import envelope_states
 
 from flightfaux.aircraft import eom, sdc
 from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()
 RHO = isa_density_kgpm3(1000.0)
-
-
-def envelope_states(n, seed):
-    """18-83 m/s, |alpha|, |beta| <= 15 deg, rates <= 1 rad/s, |phi| <= 60 deg, |theta| <= 30 deg."""
-    rng = np.random.default_rng(seed)
-    for _ in range(n):
-        V = rng.uniform(18.0, 83.0)
-        alpha, beta = rng.uniform(-0.26, 0.26, 2)
-        uvw = V * np.array([math.cos(alpha) * math.cos(beta), math.sin(beta),
-                            math.sin(alpha) * math.cos(beta)])
-        x_in = np.concatenate([uvw, rng.uniform(-1, 1, 3)])
-        phi, theta = rng.uniform(-1.05, 1.05), rng.uniform(-0.52, 0.52)
-        yield x_in, rng.uniform(P.controls_min, P.controls_max), phi, theta
 
 
 def scale(f):
@@ -32,7 +19,8 @@ def scale(f):
 
 def test_inner_sdc_is_exact_when_alphadot_equals_q():
     """A_in x + B_in u + d_in reproduces (7.1)-(7.6) with the exact (7.11) to rounding."""
-    for x_in, u, phi, theta in envelope_states(300, seed=10):
+    for x, u in envelope_states(300, seed=10):
+        x_in, phi, theta = x[:6], x[6], x[7]
         A, B = sdc.inner_matrices(P, x_in, RHO)
         d = sdc.inner_disturbance(P, phi, theta)
         f = eom.dynamics(P, x_in, u, RHO, d[:3], alphadot_rps=x_in[4])
@@ -50,7 +38,8 @@ def test_inner_sdc_error_is_exactly_the_alphadot_approximation():
     qS_max = 0.5 * RHO * P.max_speed_mps ** 2 * P.wing_area_m2
     bound_w = qS_max * P.CL_alphadot * P.c_over_2u0_s / P.mass_kg           # ~0.40 m/s^2 per rad/s
     bound_q = qS_max * P.chord_m * abs(P.Cm_alphadot) * P.c_over_2u0_s / P.Jyy_kgm2  # ~1.7
-    for x_in, u, phi, theta in envelope_states(300, seed=11):
+    for x, u in envelope_states(300, seed=11):
+        x_in, phi, theta = x[:6], x[6], x[7]
         A, B = sdc.inner_matrices(P, x_in, RHO)
         d = sdc.inner_disturbance(P, phi, theta)
         f = eom.dynamics(P, x_in, u, RHO, d[:3])
@@ -122,7 +111,8 @@ def test_inner_model_follows_the_pseudo_linear_contract():
     assert model.n == 6 and model.m == 4 and model.p == 6
     assert model.exact == frozenset()  # alphadot ~ q: not an exact factorisation
     np.testing.assert_array_equal(model.H, np.eye(6))
-    for x_in, u, phi, theta in envelope_states(20, seed=12):
+    for x, u in envelope_states(20, seed=12):
+        x_in, phi, theta = x[:6], x[6], x[7]
         d = sdc.inner_disturbance(P, phi, theta)
         np.testing.assert_array_equal(model.D1(x_in), np.eye(6))
         A, B = sdc.inner_matrices(P, x_in, RHO)
@@ -148,7 +138,8 @@ def test_outer_model_is_exact_for_the_kinematics():
     """B_out(phi, theta) u_out of (7.30) equals (7.7)-(7.10) exactly, A_out = 0."""
     model = sdc.outer_model()
     assert model.exact == {"A"} and model.n == 4 and model.m == 6
-    for x_in, _, phi, theta in envelope_states(50, seed=13):
+    for x, _ in envelope_states(50, seed=13):
+        x_in, phi, theta = x[:6], x[6], x[7]
         x_out = np.array([phi, theta, 2.0, 1000.0])
         x = np.concatenate([x_in, x_out])
         expected = eom.rhs(P, x, np.zeros(4), RHO)[6:]
