@@ -12,6 +12,11 @@ from flightfaux.telemetry.columns import INDEX
 DEG = 180.0 / np.pi
 
 
+def _pair(cmd_column: str, column: str, scale=1.0):
+    """A command and its response on one subplot, as the thesis's figures pair them."""
+    return [(cmd_column, scale, "Command", "k--"), (column, scale, "Response", "-")]
+
+
 def _panel(rows, title, specs, path: Path):
     """specs: (ylabel, [(column, scale, label, style), ...]) per subplot."""
     t = rows[:, INDEX["t_s"]]
@@ -48,25 +53,25 @@ def write_flight_figures(rows: np.ndarray, out_dir: Path | str, title: str) -> l
     plt.close(fig)
     files.append("xy_track.png")
     files.append(_panel(rows, f"{title}: altitude", [
-        ("h (m)", [("h_cmd_m", 1, "Command", "k--"), ("h_m", 1, "Response", "-")])],
+        ("h (m)", _pair("h_cmd_m", "h_m", 1))],
         out / "altitude.png"))
     files.append(_panel(rows, f"{title}: Euler angles", [
-        ("phi (deg)", [("phi_cmd_rad", DEG, "Command", "k--"), ("phi_rad", DEG, "Response", "-")]),
-        ("theta (deg)", [("theta_cmd_rad", DEG, "Command", "k--"), ("theta_rad", DEG, "Response", "-")]),
-        ("psi (deg)", [("psi_cmd_rad", DEG, "Command", "k--"), ("psi_rad", DEG, "Response", "-")])],
+        ("phi (deg)", _pair("phi_cmd_rad", "phi_rad", DEG)),
+        ("theta (deg)", _pair("theta_cmd_rad", "theta_rad", DEG)),
+        ("psi (deg)", _pair("psi_cmd_rad", "psi_rad", DEG))],
         out / "euler_angles.png"))
     files.append(_panel(rows, f"{title}: angle of attack and sideslip", [
         ("alpha (deg)", [("alpha_rad", DEG, "alpha", "-")]),
         ("beta (deg)", [("beta_rad", DEG, "beta", "-")])], out / "alpha_beta.png"))
     files.append(_panel(rows, f"{title}: linear velocities", [
-        ("u (m/s)", [("u_cmd_mps", 1, "Command", "k--"), ("u_mps", 1, "Response", "-")]),
-        ("v (m/s)", [("v_cmd_mps", 1, "Command", "k--"), ("v_mps", 1, "Response", "-")]),
-        ("w (m/s)", [("w_cmd_mps", 1, "Command", "k--"), ("w_mps", 1, "Response", "-")])],
+        ("u (m/s)", _pair("u_cmd_mps", "u_mps", 1)),
+        ("v (m/s)", _pair("v_cmd_mps", "v_mps", 1)),
+        ("w (m/s)", _pair("w_cmd_mps", "w_mps", 1))],
         out / "velocities.png"))
     files.append(_panel(rows, f"{title}: angular rates", [
-        ("p (deg/s)", [("p_cmd_radps", DEG, "Command", "k--"), ("p_radps", DEG, "Response", "-")]),
-        ("q (deg/s)", [("q_cmd_radps", DEG, "Command", "k--"), ("q_radps", DEG, "Response", "-")]),
-        ("r (deg/s)", [("r_cmd_radps", DEG, "Command", "k--"), ("r_radps", DEG, "Response", "-")])],
+        ("p (deg/s)", _pair("p_cmd_radps", "p_radps", DEG)),
+        ("q (deg/s)", _pair("q_cmd_radps", "q_radps", DEG)),
+        ("r (deg/s)", _pair("r_cmd_radps", "r_radps", DEG))],
         out / "rates.png"))
     files.append(_panel(rows, f"{title}: control surfaces and thrust", [
         ("da (deg)", [("aileron_rad", DEG, "aileron", "-")]),
