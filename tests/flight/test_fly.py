@@ -16,6 +16,7 @@ import pytest
 from flightfaux import scenarios
 from flightfaux.flight import fit_circle_radius_m, fly
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
+from flightfaux.telemetry.flight_figures import write_flight_figures
 from flightfaux.telemetry.replay import read_telemetry
 
 
@@ -46,6 +47,9 @@ def test_uniform_air_meets_the_bounds(controller, tmp_path):
     assert np.abs(rows[:, cols.index("aileron_rad"):cols.index("rudder_rad") + 1]).max() <= lim
     assert 0 <= rows[:, cols.index("thrust_n")].min() and rows[:, cols.index("thrust_n")].max() <= 350
     assert json.loads((tmp_path / "summary.json").read_text())["completed"] is True
+    files = write_flight_figures(rows, tmp_path, controller)
+    assert len(files) == 8
+    assert all((tmp_path / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in files)
 
 
 @pytest.mark.parametrize("controller", ["sdre", "fpre"])
