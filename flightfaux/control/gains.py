@@ -7,7 +7,9 @@ V1, V2) of (5.17), (5.46), (3.77).  Its ``kind`` says where P comes from:
 ``"sdre"``
     the algebraic equation solved at the current point, (5.11) / (5.24);
     where it has no stabilising solution the last good P is kept, the failure
-    is counted and the reason is kept (``last_failure``).
+    is counted and the reason is kept (``last_failure``).  A ``P0`` given to an
+    SDRE law is the fallback before its first successful solve; without one, a
+    failure at the first point raises.
 ``"fpre"``
     the forward-propagating equation, continuous (2.46), (4.4), (6.10)
     integrated over ``dt`` with the current A, B frozen, or discrete (6.3), (3.45),
