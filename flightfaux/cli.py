@@ -120,6 +120,15 @@ def _add_live_options(p, what: str) -> None:
                         "(rerun+http://HOST:PORT/proxy)")
 
 
+def _sweep(args) -> int:
+    from flightfaux import sweeps
+
+    try:
+        return sweeps.command(args)
+    except ValueError as exc:
+        raise UsageError(f"flightfaux sweep: {exc}") from None
+
+
 def _print_summary(s: dict) -> None:
     def fmt(v, spec):
         return "n/a" if v is None else format(v, spec)
@@ -172,6 +181,17 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("run_dir", metavar="DIR", help="a folder written by flightfaux fly")
     _add_live_options(rp, "the recorded flight")
     rp.set_defaults(func=_replay)
+
+    from flightfaux.sweeps import add_sweep_arguments
+
+    sw = sub.add_parser("sweep", help="run one of the thesis's studies over a grid, on local "
+                                      "processes or a Dask cluster",
+                        description="Domain of attraction (6.10, 6.11), the RTAC amplitude/frequency "
+                                    "map, Pareto curves, Monte Carlo flights over turbulence seeds. "
+                                    "Writes DIR/sweep.csv (one row per point, appended as points "
+                                    "finish; a rerun resumes), DIR/sweep.png and DIR/summary.json.")
+    add_sweep_arguments(sw)
+    sw.set_defaults(func=_sweep)
     return p
 
 

@@ -446,7 +446,7 @@ BB_DOA_X_TOL = 0.05  # m, m/s, rad, rad/s: from starts up to 60 m, the decay is 
 BB_DOA_R1, BB_DOA_R2 = np.diag([1e2, 1e3, 1e3, 1e3]), 1e3
 
 
-def _vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
+def vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
     """Example 6.10: output feedback (y = q), integrator internal model, r = d = 1 from k = 0."""
     plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
     R1 = 10.0 * np.eye(plant.n + 1)
@@ -456,7 +456,7 @@ def _vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
                               extra_measurement=False)
 
 
-def _ball_beam_doa_run(x0, feedback: str, steps: int = BB_DOA_STEPS) -> Trajectory:
+def ball_beam_doa_run(x0, feedback: str, steps: int = BB_DOA_STEPS) -> Trajectory:
     """Example 6.11: FPRE regulation (Section 6.1), full state or measuring [q, theta]
     ("output") or q only ("position")."""
     x0 = np.asarray(x0, dtype=float)
@@ -480,7 +480,7 @@ def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "outpu
                          steps: int | None = None):
     """Examples 6.10 / 6.11: which initial states on a grid_n x grid_n grid converge.
 
-    "6.10": Van der Pol, x0 in [-10, 10]^2, output feedback of ``_vdp_doa_run``;
+    "6.10": Van der Pol, x0 in [-10, 10]^2, output feedback of ``vdp_doa_run``;
     converged = max |z| over the last 10 % < VDP_DOA_Z_TOL.
     "6.11": ball and beam, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s, theta = thetadot = 0,
     ``feedback`` "full-state" or "output" (q and theta measured);
@@ -504,10 +504,10 @@ def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "outpu
     paths = []
     for idx in np.ndindex(X1.shape):
         if example_id == "6.10":
-            tr = _vdp_doa_run([X1[idx], X2[idx]], steps or VDP_DOA_STEPS)
+            tr = vdp_doa_run([X1[idx], X2[idx]], steps or VDP_DOA_STEPS)
             v = tracking_variant(tr, np.eye(2), VDP_DOA_Z_TOL)
         else:
-            tr = _ball_beam_doa_run([X1[idx], X2[idx], 0.0, 0.0], feedback,
+            tr = ball_beam_doa_run([X1[idx], X2[idx], 0.0, 0.0], feedback,
                                     steps or BB_DOA_STEPS)
             v = variant(tr, np.eye(4), converged=tr.final_state_norm() < BB_DOA_X_TOL,
                         final_error=tr.final_state_norm())
@@ -548,7 +548,7 @@ def example_6_11(grid_n: int = 3) -> ExampleOutput:
                               "fraction_converged": float(ok.mean())}
         extra[f"converged_grid_{feedback}"] = ok
         extra[f"final_error_grid_{feedback}"] = metrics["final_error"]
-    position = {f"x1,0={x1:g}": _ball_beam_doa_run([x1, 0.0, 0.0, 0.0], "position")
+    position = {f"x1,0={x1:g}": ball_beam_doa_run([x1, 0.0, 0.0, 0.0], "position")
                 for x1 in np.linspace(20, 60, 3)}
     for name, tr in position.items():
         variants[f"position-only {name}"] = variant(

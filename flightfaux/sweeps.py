@@ -1,0 +1,515 @@
+"""Sweeps: many independent runs of one experiment, on local processes or a Dask cluster.
+
+Sweep IDs and their points (one task each):
+
+* ``6.10``: Van der Pol domain of attraction under output feedback, x0 on an N x N
+  grid of [-10, 10]^2 (Example 6.10).
+* ``6.11``: ball-and-beam domain of attraction, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s
+  (Example 6.11), full-state or output feedback.
+* ``rtac-map``: the RTAC's attainable amplitude/frequency map of Fig. 6.15, N x N.
+* ``pareto-5.1``, ``pareto-5.3``, ``pareto-6.1``, ``pareto-6.3``: Js against Jc over R2
+  for each Van der Pol SDC (Figs. 5.2, 5.6, 6.2, 6.5).
+* ``monte-carlo``: N turbulent flights of a scenario over the seeds 1..N.
+
+Every task is a module-level function of one dict of plain values, so the same
+tasks run in a ``ProcessPoolExecutor`` (JSBSim holds the GIL, so processes rather
+than threads) and on ``dask.distributed`` workers.  Rows reach DIR/sweep.csv as
+points finish, one flushed line each, so an interrupted sweep loses only the
+points in flight; a rerun into the same DIR skips the points already there
+(matched on the inputs, which include the horizon) and in the end rewrites the
+file in grid order.  A task that raises is a row with converged = false and
+the exception as its failure.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import re
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import ExitStack
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from flightfaux import plots, scenarios
+from flightfaux.examples import ch5, ch6_stabilisation
+from flightfaux.examples import ch6_tracking as ch6
+from flightfaux.examples.registry import regulation_variant, tracking_variant, variant
+from flightfaux.models import rtac, van_der_pol
+
+CSV_NAME, FIGURE_NAME, SUMMARY_NAME = "sweep.csv", "sweep.png", "summary.json"
+EXECUTORS = ("local", "dask")
+PERCENTILES = (5, 50, 95)
+MAX_FAILURES = 5  # distinct failure texts in the summary, in grid order
+#: Points per axis (or seeds, or R2 values) when --grid is not given.
+DEFAULT_GRID = {"6.10": 21, "6.11": 11, "rtac-map": 8, "monte-carlo": 20}
+DEFAULT_SCENARIO = "coordinated-turn-turbulent"
+DEFAULT_DURATION_S = 60.0
+SCHEDULER_TIMEOUT_S = 10.0
+FLIGHT_METRICS = ("altitude_error_max_m", "altitude_error_rms_m", "sideslip_max_deg",
+                  "bank_error_rms_deg", "turn_radius_m", "saturation_fraction", "completed")
+#: pareto-ID -> (Riccati law, feedback, default horizon in steps), as the examples run them.
+PARETO = {"pareto-5.1": ("sdre", "full-state", ch5.VDP_FULL_STEPS),
+          "pareto-5.3": ("sdre", "output", ch5.VDP_OUTPUT_STEPS),
+          "pareto-6.1": ("fpre", "full-state", ch6_stabilisation.VDP_FULL_STEPS),
+          "pareto-6.3": ("fpre", "output", ch6_stabilisation.VDP_OUTPUT_STEPS)}
+SWEEP_IDS = ("6.10", "6.11", "rtac-map", *PARETO, "monte-carlo")
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """The points of one sweep (grid order), the task run on each, and the figure of the rows.
+
+    ``task(point)`` returns the metrics and ``converged`` (and ``failure``, text or
+    None); ``figure(rows)`` draws the finished rows.  ``inputs`` are the point's keys
+    and the first CSV columns; ``metrics`` follow ``converged``.
+    """
+
+    id: str
+    title: str
+    task: Callable[[dict], dict]
+    points: tuple[dict, ...]
+    inputs: tuple[str, ...]
+    metrics: tuple[str, ...]
+    figure: Callable[[list[dict]], object]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return (*self.inputs, "converged", *self.metrics, "failure")
+
+
+# ---- the tasks --------------------------------------------------------------------
+
+def _judged(v: dict, tol: float) -> dict:
+    # A run that finished but missed the tolerance has no failure text of its own.
+    failure = v["failure"] or (None if v["converged"] else
+                               f"final error {v['final_error']:.3g} not below {tol:g}")
+    return {"converged": v["converged"], "final_error": v["final_error"], "Js": v["Js"],
+            "Jc": v["Jc"], "failure": failure}
+
+
+def vdp_doa_point(p: dict) -> dict:
+    """Example 6.10 from x0 = (x1_0, x2_0): ``ch6_tracking.vdp_doa_run``; converged: max |z| over
+    the last 10 % below VDP_DOA_Z_TOL (as ``ch6_tracking.domain_of_attraction``)."""
+    tr = ch6.vdp_doa_run([p["x1_0"], p["x2_0"]], p["steps"])
+    return _judged(tracking_variant(tr, np.eye(2), ch6.VDP_DOA_Z_TOL), ch6.VDP_DOA_Z_TOL)
+
+
+def ball_beam_doa_point(p: dict) -> dict:
+    """Example 6.11 from x0 = (x1_0_m, x2_0_mps, 0, 0): ``ch6_tracking.ball_beam_doa_run``;
+    converged: ||x_N|| < BB_DOA_X_TOL (as ``ch6_tracking.domain_of_attraction``)."""
+    tr = ch6.ball_beam_doa_run([p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0], p["feedback"], p["steps"])
+    err = tr.final_state_norm()
+    return _judged(variant(tr, np.eye(4), converged=err < ch6.BB_DOA_X_TOL, final_error=err),
+                   ch6.BB_DOA_X_TOL)
+
+
+def rtac_map_point(p: dict) -> dict:
+    """One point of Fig. 6.15: output feedback (SDC A1, d = 0, x0 = 0) following
+    r_k = a sin(Omega k); converged within Z_TOL_FRACTION of a; ``arm_demand`` of (5.31)."""
+    a, omega = p["amplitude_m"], p["omega_rad_per_sample"]
+    tr = ch6.rtac_internal_model_run("A1", True, amplitude_m=a, omega=omega, disturbance_n=0.0,
+                                     x0=np.zeros(4), steps=p["steps"])
+    tol = ch6.Z_TOL_FRACTION * a
+    row = _judged(tracking_variant(tr, np.eye(4), tol), tol)
+    return {**row, "arm_demand": ch6.rtac_arm_demand(a, omega / rtac.TS_S)}
+
+
+def pareto_point(p: dict) -> dict:
+    """One Pareto point of Examples 5.1/5.3/6.1/6.3: ``ch5.stabilise`` of the Van der Pol
+    oscillator from x0 = [3, 2] with R1 = 10 I and the point's R2 (and V1 = I, V2 = 0.1 for
+    output feedback); Js, Jc of (2.94)-(2.95), converged: ||x_N|| < VDP_TOL."""
+    output = p["feedback"] == "output"
+    w = ch5.Weights(ch5.VDP_R1, p["R2"], ch5.VDP_V1 if output else None,
+                    ch5.VDP_V2 if output else None)
+    tr = ch5.stabilise(van_der_pol.model().euler(van_der_pol.TS_S), p["sdc"], p["kind"], w,
+                       p["steps"], x0=van_der_pol.X0)
+    return _judged(regulation_variant(tr, ch5.VDP_R1, ch5.VDP_TOL), ch5.VDP_TOL)
+
+
+def flight_point(p: dict) -> dict:
+    """One flight of ``scenario`` with the point's turbulence seed and duration, no files written;
+    converged = the flight completed."""
+    from flightfaux.flight import fly  # JSBSim: imported only by the workers that fly
+
+    s = fly(scenarios.load(p["scenario"]).with_overrides(seed=p["seed"],
+                                                         duration_s=p["duration_s"]))
+    return {"converged": s["completed"], **{m: s[m] for m in FLIGHT_METRICS},
+            "failure": s["failure"]}
+
+
+def run_point(task: Callable[[dict], dict], point: dict) -> dict:
+    """``task(point)``, or a failed row naming the exception: a point is never dropped."""
+    try:
+        out = task(point)
+    except Exception as exc:  # noqa: BLE001 - any failure of one point is that point's result
+        out = {"converged": False, "failure": f"{type(exc).__name__}: {exc}"}
+    return {**point, **out}
+
+
+# ---- the sweeps -------------------------------------------------------------------
+
+def _grid_points(names: tuple[str, str], a: np.ndarray, b: np.ndarray, **fixed) -> tuple[dict, ...]:
+    # The order of ch6_tracking.domain_of_attraction: meshgrid(a, b), row by row.
+    A, B = np.meshgrid(a, b)
+    return tuple({names[0]: float(A[i]), names[1]: float(B[i]), **fixed} for i in np.ndindex(A.shape))
+
+
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    return np.array([np.nan if r[key] is None else r[key] for r in rows], dtype=float)
+
+
+def _ok(rows: list[dict]) -> np.ndarray:
+    return np.array([r["converged"] is True for r in rows])
+
+
+def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
+          duration_s: float | None = None, scenario: str = DEFAULT_SCENARIO,
+          feedback: str = "output") -> Sweep:
+    """The :class:`Sweep` of ``sweep_id`` on an N x N grid (N R2 values, N seeds).
+
+    ``steps`` overrides the examples' horizons, ``duration_s`` the flights' (default 60 s);
+    ``feedback`` ("full-state" or "output") applies to 6.11.  Bad input raises ValueError.
+    """
+    if sweep_id not in SWEEP_IDS:
+        raise ValueError(f"unknown sweep {sweep_id!r}; known: {', '.join(SWEEP_IDS)}")
+    if grid is not None and (not isinstance(grid, int) or grid < 2):
+        raise ValueError(f"grid must be an integer >= 2, got {grid!r}")
+    if steps is not None and (not isinstance(steps, int) or steps < 1):
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    if sweep_id != "monte-carlo" and duration_s is not None:
+        raise ValueError("duration applies to the monte-carlo sweep only; use steps")
+    if sweep_id == "monte-carlo" and steps is not None:
+        raise ValueError("steps does not apply to the monte-carlo sweep; use duration")
+    n = grid if grid is not None else DEFAULT_GRID.get(sweep_id)
+
+    if sweep_id == "6.10":
+        pts = _grid_points(("x1_0", "x2_0"), np.linspace(-10, 10, n), np.linspace(-10, 10, n),
+                           steps=steps or ch6.VDP_DOA_STEPS)
+        return Sweep("6.10", "Example 6.10: Van der Pol, output feedback", vdp_doa_point, pts,
+                     ("x1_0", "x2_0", "steps"), ("final_error", "Js", "Jc"),
+                     lambda rows: plots.outcome_grid(
+                         _column(rows, "x1_0"), _column(rows, "x2_0"), _ok(rows),
+                         f"Example 6.10: domain of attraction, {n} x {n}", "q", "qdot_per_s"))
+    if sweep_id == "6.11":
+        if feedback not in ("full-state", "output"):
+            raise ValueError(f"6.11 feedback must be 'full-state' or 'output', got {feedback!r}")
+        pts = _grid_points(("x1_0_m", "x2_0_mps"), np.linspace(0, 60, n), np.linspace(-15, 5, n),
+                           feedback=feedback, steps=steps or ch6.BB_DOA_STEPS)
+        return Sweep("6.11", f"Example 6.11: ball and beam, {feedback} feedback",
+                     ball_beam_doa_point, pts, ("x1_0_m", "x2_0_mps", "feedback", "steps"),
+                     ("final_error", "Js", "Jc"),
+                     lambda rows: plots.outcome_grid(
+                         _column(rows, "x1_0_m"), _column(rows, "x2_0_mps"), _ok(rows),
+                         f"Example 6.11: domain of attraction, {feedback} feedback",
+                         "x1,0 (m)", "x2,0 (m/s)"))
+    if sweep_id == "rtac-map":
+        # Amplitude outer, frequency inner, as rtac_amplitude_frequency_map's [i, j].
+        pts = tuple({"amplitude_m": float(a), "omega_rad_per_sample": float(w),
+                     "steps": steps or ch6.RTAC_MAP_STEPS}
+                    for a in np.linspace(0.005, 0.12, n) for w in np.linspace(0.005, 0.02, n))
+        return Sweep("rtac-map", "Fig. 6.15: RTAC amplitude/frequency map", rtac_map_point, pts,
+                     ("amplitude_m", "omega_rad_per_sample", "steps"),
+                     ("final_error", "arm_demand", "Js", "Jc"),
+                     lambda rows: plots.outcome_grid(
+                         1e3 * _column(rows, "omega_rad_per_sample"), _column(rows, "amplitude_m"),
+                         _ok(rows), "Fig. 6.15: output feedback, SDC A1",
+                         "Frequency (rad/sample) x 1e-3", "Amplitude (m)"))
+    if sweep_id in PARETO:
+        kind, fb, default_steps = PARETO[sweep_id]
+        R2s = ch5.PARETO_R2 if grid is None else np.geomspace(0.01, 10.0, grid)
+        pts = tuple({"kind": kind, "feedback": fb, "sdc": sdc, "R2": float(R2),
+                     "steps": steps or default_steps} for sdc in ch5.VDP_SDCS for R2 in R2s)
+        example = sweep_id.split("-")[1]
+        return Sweep(sweep_id, f"Example {example} Pareto: {kind.upper()} {fb}, Van der Pol",
+                     pareto_point, pts, ("kind", "feedback", "sdc", "R2", "steps"),
+                     ("final_error", "Js", "Jc"),
+                     lambda rows: plots.pareto(_pareto_curves(rows),
+                                               f"Example {example} Pareto: {kind.upper()} {fb}"))
+    duration_s = DEFAULT_DURATION_S if duration_s is None else float(duration_s)
+    # A file is named by its absolute path, so that workers elsewhere in the tree find it.
+    name = str(Path(scenario).resolve()) if Path(scenario).is_file() else scenario
+    scenarios.load(name).with_overrides(duration_s=duration_s)  # refuse a bad scenario before running
+    pts = tuple({"scenario": name, "duration_s": duration_s, "seed": k} for k in range(1, n + 1))
+    return Sweep("monte-carlo", f"Monte Carlo: {n} flights of {Path(name).stem}", flight_point,
+                 pts, ("scenario", "duration_s", "seed"), FLIGHT_METRICS, _monte_carlo_figure)
+
+
+def _pareto_curves(rows: list[dict]) -> dict:
+    """plots.pareto's curves: the converged points of each SDC, in R2 order."""
+    curves = {}
+    for sdc in dict.fromkeys(r["sdc"] for r in rows):
+        ok = sorted((r for r in rows if r["sdc"] == sdc and r["converged"] is True),
+                    key=lambda r: r["R2"])
+        if ok:
+            curves[sdc] = (_column(ok, "Jc"), _column(ok, "Js"))
+    return curves
+
+
+def _monte_carlo_figure(rows: list[dict]):
+    metrics = [m for m in FLIGHT_METRICS if m != "completed"]
+    fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 1.5 * len(metrics) + 1), sharex=True)
+    seeds = _column(rows, "seed")
+    for ax, m in zip(axes, metrics, strict=True):
+        y = _column(rows, m)
+        ax.plot(seeds, y, "o", ms=4)
+        if np.isfinite(y).any():
+            p5, p95 = np.nanpercentile(y, (5, 95))
+            ax.axhspan(p5, p95, color="tab:blue", alpha=0.12, label="5-95 %")
+            ax.axhline(np.nanmean(y), color="k", lw=1, label="mean")
+        ax.set_ylabel(m, fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("Turbulence seed")
+    fig.suptitle(f"Monte Carlo: {len(rows)} turbulent flights")
+    fig.tight_layout()
+    return fig
+
+
+# ---- CSV rows ---------------------------------------------------------------------
+
+def _cell(v) -> str:
+    """Canonical text of a value: repr of floats round-trips, so inputs match exactly on resume."""
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    return " ".join(str(v).split())  # one physical line per row
+
+
+def _value(text: str):
+    if text == "":
+        return None
+    if text in ("true", "false"):
+        return text == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _line(cells: list[str]) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(cells)
+    return buf.getvalue()
+
+
+def _read_done(path: Path, sweep: Sweep, keys: set) -> dict[tuple, list[str]]:
+    """Rows of an earlier run of the same sweep, keyed by their inputs; a torn last line is dropped."""
+    if not path.exists():
+        return {}
+    text = path.read_text()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]  # the line being written when the run stopped
+    lines = list(csv.reader(io.StringIO(text)))
+    if not lines:
+        return {}
+    if tuple(lines[0]) != sweep.columns:
+        raise ValueError(f"{path} holds another sweep (columns {', '.join(lines[0])}); "
+                         f"use another --out or remove it")
+    done, k = {}, len(sweep.inputs)
+    for cells in lines[1:]:
+        if len(cells) != len(sweep.columns):
+            continue
+        key = tuple(cells[:k])
+        if key not in keys:
+            raise ValueError(f"{path} holds a point not in this sweep ({', '.join(cells[:k])}: "
+                             f"another grid or horizon?); use another --out or remove it")
+        done.setdefault(key, cells)
+    return done
+
+
+# ---- executors --------------------------------------------------------------------
+
+def check_scheduler(address: str) -> str:
+    """``address`` as tcp://HOST:PORT (a bare HOST:PORT gets tcp://); ValueError if malformed."""
+    m = re.fullmatch(r"(?:(tcp|tls)://)?(\[[0-9a-fA-F:]+\]|[A-Za-z0-9.\-]+):(\d{1,5})", address)
+    if not m or not 0 < int(m.group(3)) < 65536:
+        raise ValueError(f"scheduler address {address!r} is not tcp://HOST:PORT")
+    return f"{m.group(1) or 'tcp'}://{m.group(2)}:{m.group(3)}"
+
+
+def _dask_client(stack: ExitStack, workers: int, scheduler: str | None, timeout_s: float):
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        cluster = stack.enter_context(LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None))
+        return stack.enter_context(Client(cluster))
+    try:
+        return stack.enter_context(Client(scheduler, timeout=timeout_s))
+    except (OSError, TimeoutError) as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {reason}") from None
+
+
+def _finished(task, points: list[dict], executor: str, workers: int, scheduler: str | None,
+              timeout_s: float) -> Iterator[dict]:
+    """The row of each point as it finishes, on the chosen executor."""
+    with ExitStack() as stack:
+        if executor == "local":
+            pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
+            for f in as_completed([pool.submit(run_point, task, p) for p in points]):
+                yield f.result()
+        else:
+            from distributed import as_completed as dask_completed
+
+            client = _dask_client(stack, workers, scheduler, timeout_s)
+            # pure=False: each point is computed even if two happen to hash alike.
+            for f in dask_completed([client.submit(run_point, task, p, pure=False)
+                                     for p in points]):
+                yield f.result()
+
+
+def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: int | None = None,
+        scheduler: str | None = None, scheduler_timeout_s: float = SCHEDULER_TIMEOUT_S,
+        on_row: Callable[[dict, int, int], None] | None = None) -> dict:
+    """Run the points of ``sweep`` not yet in out_dir/sweep.csv; write the CSV, figure and summary.
+
+    Returns {"rows" (grid order, parsed from the CSV), "computed", "skipped", "summary",
+    "csv", "figure"}.  ``on_row(row, done, total)`` is called as each point finishes.
+    """
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if scheduler is not None:
+        if executor != "dask":
+            raise ValueError("a scheduler address needs the dask executor")
+        scheduler = check_scheduler(scheduler)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / CSV_NAME
+    k = len(sweep.inputs)
+    keys = [tuple(_cell(p[c]) for c in sweep.inputs) for p in sweep.points]
+    done = _read_done(path, sweep, set(keys))
+    todo = [p for p, key in zip(sweep.points, keys, strict=True) if key not in done]
+    skipped = len(sweep.points) - len(todo)
+
+    # Rewrite what was kept (dropping a torn line), then append as points finish.
+    with path.open("w", newline="") as f:
+        f.write(_line(list(sweep.columns)) + "".join(_line(c) for c in done.values()))
+    if todo:
+        with path.open("a", newline="") as f:
+            for n_done, row in enumerate(_finished(sweep.task, todo, executor, workers,
+                                                   scheduler, scheduler_timeout_s), 1):
+                cells = [_cell(row.get(c)) for c in sweep.columns]
+                done[tuple(cells[:k])] = cells
+                f.write(_line(cells))
+                f.flush()
+                if on_row is not None:
+                    on_row(row, skipped + n_done, len(sweep.points))
+
+    ordered = [done[key] for key in keys]
+    tmp = path.with_suffix(".csv.tmp")
+    tmp.write_text(_line(list(sweep.columns)) + "".join(_line(c) for c in ordered))
+    os.replace(tmp, path)  # the final file appears whole
+    rows = [dict(zip(sweep.columns, map(_value, cells), strict=True)) for cells in ordered]
+
+    summary = summarise(sweep, rows)
+    (out / SUMMARY_NAME).write_text(json.dumps(summary, indent=2) + "\n")
+    fig = sweep.figure(rows)
+    fig.savefig(out / FIGURE_NAME, dpi=120)
+    plt.close(fig)
+    return {"rows": rows, "computed": len(todo), "skipped": skipped, "summary": summary,
+            "csv": path, "figure": out / FIGURE_NAME}
+
+
+def summarise(sweep: Sweep, rows: list[dict]) -> dict:
+    """Counts, the first distinct failure texts, and the mean and 5/50/95 percentiles (linear
+    interpolation) of each numeric metric over the converged points."""
+    ok = [r for r in rows if r["converged"] is True]
+    stats = {}
+    for m in sweep.metrics:
+        vals = np.array([r[m] for r in ok if isinstance(r[m], (int, float))
+                         and not isinstance(r[m], bool) and math.isfinite(r[m])], dtype=float)
+        if vals.size:
+            stats[m] = {"n": int(vals.size), "mean": float(vals.mean()),
+                        **{f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}}
+    return {"id": sweep.id, "title": sweep.title, "points": len(rows), "converged": len(ok),
+            "fraction_converged": len(ok) / len(rows) if rows else 0.0,
+            "first_failures": list(dict.fromkeys(
+                str(r["failure"]) for r in rows if r["converged"] is not True))[:MAX_FAILURES],
+            "statistics": stats}
+
+
+def run_sweep(sweep_id: str, *, grid: int | None = None, workers: int | None = None,
+              executor: str = "local", scheduler: str | None = None,
+              out_dir: Path | str | None = None, steps: int | None = None,
+              duration_s: float | None = None, scenario: str = DEFAULT_SCENARIO,
+              feedback: str = "output", on_row=None) -> dict:
+    """``flightfaux sweep ID``: :func:`build` then :func:`run` into ``out_dir``
+    (default out/sweep-ID).  Bad input raises ValueError with one line."""
+    sweep = build(sweep_id, grid, steps=steps, duration_s=duration_s, scenario=scenario,
+                  feedback=feedback)
+    return run(sweep, out_dir or f"out/sweep-{sweep_id}", executor=executor, workers=workers,
+               scheduler=scheduler, on_row=on_row)
+
+
+# ---- command line -----------------------------------------------------------------
+
+def add_sweep_arguments(parser) -> None:
+    """The options of ``flightfaux sweep`` on an argparse (sub)parser; see :func:`command`."""
+    parser.add_argument("id", help=f"what to sweep: {', '.join(SWEEP_IDS)}")
+    parser.add_argument("--grid", type=int, metavar="N",
+                        help="N x N initial states or amplitude/frequency points, N R2 values "
+                             "(log-spaced over [0.01, 10]) or N seeds (default: "
+                             + ", ".join(f"{k} {v}" for k, v in DEFAULT_GRID.items())
+                             + ", Pareto the thesis's 7 R2 values)")
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="worker processes (default: the number of CPUs)")
+    parser.add_argument("--executor", choices=EXECUTORS, default="local",
+                        help="local processes, or a Dask cluster (default local)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="a running Dask scheduler (tcp://HOST:PORT); without it --executor "
+                             "dask starts a local cluster on 127.0.0.1")
+    parser.add_argument("--out", metavar="DIR",
+                        help="output folder (default out/sweep-ID); a rerun into it resumes")
+    parser.add_argument("--steps", type=int, metavar="N",
+                        help="horizon of each run in samples (default: the example's)")
+    parser.add_argument("--duration", type=float, metavar="S",
+                        help=f"monte-carlo: seconds per flight (default {DEFAULT_DURATION_S:g})")
+    parser.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                        help=f"monte-carlo: scenario name or TOML file (default {DEFAULT_SCENARIO})")
+    parser.add_argument("--feedback", choices=("full-state", "output"), default="output",
+                        help="6.11: the controller's feedback (default output)")
+
+
+def command(args) -> int:
+    """Run the sweep the parsed ``args`` describe and print its summary; ValueError on bad input."""
+    def progress(row, done, total):
+        print(f"  [{done}/{total}] {'ok' if row['converged'] is True else 'failed'}", flush=True)
+
+    result = run_sweep(args.id, grid=args.grid, workers=args.workers, executor=args.executor,
+                       scheduler=args.scheduler, out_dir=args.out, steps=args.steps,
+                       duration_s=args.duration, scenario=args.scenario, feedback=args.feedback,
+                       on_row=progress)
+    for line in summary_lines(result):
+        print(line)
+    return 0
+
+
+def summary_lines(result: dict) -> list[str]:
+    s = result["summary"]
+    lines = [(f"{s['title']}: {s['converged']} of {s['points']} converged "
+              f"({result['computed']} run, {result['skipped']} already in {result['csv']})")]
+    for m, st in s["statistics"].items():
+        lines.append(f"  {m:<22} mean {st['mean']:.4g}  p5 {st['p5']:.4g}  p50 {st['p50']:.4g}  "
+                     f"p95 {st['p95']:.4g}  (n = {st['n']})")
+    lines += [f"  failure: {f}" for f in s["first_failures"]]
+    lines.append(f"wrote {result['csv']}, {result['figure']} and "
+                 f"{result['csv'].parent / SUMMARY_NAME}")
+    return lines
