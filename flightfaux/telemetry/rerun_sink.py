@@ -267,7 +267,7 @@ def log_example(output: ExampleOutput, target: str, example_id: str) -> None:
     for k, (variant, traj) in enumerate(output.trajectories.items()):
         rgb, base = palette[k % len(palette)], f"variants/{_part(variant)}"
 
-        def times(n: int):
+        def times(n: int, traj=traj):
             if traj.discrete:
                 return [rr.TimeColumn("step", sequence=np.arange(n))]
             return [rr.TimeColumn(TIMELINE, duration=_duration(traj.t[:n]))]
