@@ -41,9 +41,14 @@ def _check_shapes(A, B, R1, R2):
 def care_residual(P, A, B, R1, R2) -> float:
     """Relative residual of A^T P + P A - P S P + R1 = 0 (2.10)."""
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
-    S = B @ np.linalg.solve(R2, B.T)
-    res = A.T @ P + P @ A - P @ S @ P + R1
-    scale = 2 * np.linalg.norm(A.T @ P) + np.linalg.norm(P @ S @ P) + np.linalg.norm(R1)
+    return _care_residual(P, A, B @ np.linalg.solve(R2, B.T), R1)
+
+
+def _care_residual(P, A, S, R1) -> float:
+    AtP = A.T @ P
+    PSP = P @ S @ P
+    res = AtP + AtP.T - PSP + R1
+    scale = 2 * np.linalg.norm(AtP) + np.linalg.norm(PSP) + np.linalg.norm(R1)
     return float(np.linalg.norm(res) / max(scale, np.finfo(float).tiny))
 
 
@@ -121,7 +126,7 @@ def care(A, B, R1, R2) -> np.ndarray:
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
     S = B @ np.linalg.solve(R2, B.T)
     P = _care_hamiltonian(A, S, R1)
-    if P is not None and care_residual(P, A, B, R1, R2) <= CARE_TOL:
+    if P is not None and _care_residual(P, A, S, R1) <= CARE_TOL:
         return P
     try:
         P = sla.solve_continuous_are(A, B, R1, R2)

@@ -132,10 +132,23 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         xdot[3:] += d[3:]
         return xdot
 
+    last: dict = {}
+
+    def matrices(x):
+        # A, B and (through D1) B again are asked for at one state each step: build them once.
+        key = np.asarray(x, dtype=float).tobytes()
+        if key not in last:
+            last.clear()
+            A, B = inner_matrices(params, x, rho_kgpm3)
+            A.setflags(write=False)  # shared between callers: never modified in place
+            B.setflags(write=False)
+            last[key] = A, B
+        return last[key]
+
     return PseudoLinearModel(
         name="tactical_uav_inner", f=f,
-        sdc={"A": lambda x, t=0.0: inner_matrices(params, x, rho_kgpm3)[0]},
-        input_matrix=lambda x, t=0.0: inner_matrices(params, x, rho_kgpm3)[1],
+        sdc={"A": lambda x, t=0.0: matrices(x)[0]},
+        input_matrix=lambda x, t=0.0: matrices(x)[1],
         disturbance_matrix=np.eye(6), H=np.eye(6),
         state_names=INNER_STATE_NAMES, input_names=INNER_INPUT_NAMES,
         disturbance_names=INNER_DISTURBANCE_NAMES, params={"rho_kgpm3": float(rho_kgpm3)})
