@@ -73,7 +73,7 @@ def test_example_4_5_fpre_output_feedback_makes_the_modal_amplitudes_decay():
     assert peak[3] < 1e-15
 
 
-def test_spectral_step_integrates_the_beam_fpre_at_a_fraction_of_the_core_cost():
+def test_fpre_step_on_the_beam_matches_an_adaptive_reference():
     # 0.1 s of the beam's FPRE (R2 = 0.1, P0 = 0) against an adaptive DOP853 reference.
     model = flexible_beam.model()
     B = model.B(None)
@@ -88,8 +88,8 @@ def test_spectral_step_integrates_the_beam_fpre_at_a_fraction_of_the_core_cost()
     P = np.zeros((10, 10))
     for k in range(200):  # A frozen at mid-step, so only the RK4 error is left
         P = riccati.fpre_continuous_step(P, A((k + 0.5) * dt), S, R1, dt)
-    # Two RK4 sub-steps per 0.5 ms against the 1759 rad/s mode: phase error of the fifth
-    # mode's block, 3.6e-4 of ||P|| measured; the core's norm rule takes ~1000 sub-steps.
+    # The eigenvalue-sized split gives two RK4 sub-steps per 0.5 ms against the 1759 rad/s
+    # mode: phase error of the fifth mode's block, 3.6e-4 of ||P|| measured.
     assert np.abs(P - ref).max() < 1e-3 * np.abs(ref).max()
 
 
