@@ -15,6 +15,17 @@ import numpy as np  # noqa: E402
 from flightfaux.sim.trajectory import Trajectory  # noqa: E402
 
 
+def _finish(fig, ax, title: str, xlabel: str, ylabel: str):
+    """Labels, grid, legend and title of a single-axes figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
 def _time_axis(traj: Trajectory, n: int):
     if traj.discrete:
         return np.arange(n), "Time step (k)"
@@ -89,13 +100,7 @@ def series(t, curves: dict[str, np.ndarray], title: str, ylabel: str, xlabel: st
     fig, ax = plt.subplots(figsize=(6, 4))
     for label, y in curves.items():
         ax.plot(t[: len(y)], y, label=label, lw=1)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, title, xlabel, ylabel)
 
 
 def phase(trajs: dict[str, Trajectory], title: str, i: int = 0, j: int = 1):
@@ -105,13 +110,7 @@ def phase(trajs: dict[str, Trajectory], title: str, i: int = 0, j: int = 1):
     for label, tr in trajs.items():
         (line,) = ax.plot(tr.x[:, i], tr.x[:, j], label=label, lw=1)
         ax.plot(tr.x[0, i], tr.x[0, j], "o", ms=4, color=line.get_color())
-    ax.set_xlabel(first.state_names[i])
-    ax.set_ylabel(first.state_names[j])
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, title, first.state_names[i], first.state_names[j])
 
 
 def outcome_grid(X, Y, ok, title: str, xlabel: str, ylabel: str, paths=None):
@@ -123,10 +122,4 @@ def outcome_grid(X, Y, ok, title: str, xlabel: str, ylabel: str, paths=None):
         ax.plot(path[:, 0], path[:, 1], color="0.7", lw=0.6)
     ax.plot(X[ok], Y[ok], "o", color="tab:blue", ms=5, label="converged")
     ax.plot(X[~ok], Y[~ok], "x", color="tab:red", ms=7, label="not converged")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, title, xlabel, ylabel)

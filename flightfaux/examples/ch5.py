@@ -183,47 +183,59 @@ def _vdp() -> PseudoLinearModel:
     return vdp.model().euler(vdp.TS_S)
 
 
+def vdp_stabilisation(kind: str, R2: float, steps: int, *, output: bool, figs: tuple[str, str],
+                      title: str, notes: list[str]) -> ExampleOutput:
+    """Examples 5.1/5.3/6.1/6.3: every VdP model, full state or output feedback, with its Pareto.
+
+    ``figs`` names the time-history and Pareto figures, e.g. ("fig5_1", "fig5_2_pareto").
+    """
+    truth = _vdp()
+    V = dict(V1=VDP_V1, V2=VDP_V2) if output else {}
+    w = Weights(VDP_R1, R2, **V)
+    variants, trajs = compare(truth, kind, {s: (s, w) for s in VDP_SDCS}, steps, x0=vdp.X0,
+                              tol=VDP_TOL)
+    curves, table = pareto_sweep(truth, kind, VDP_SDCS, VDP_R1, steps, x0=vdp.X0, tol=VDP_TOL,
+                                 **V)
+    figures = with_pareto(time_figures(trajs, figs[0], title), figs[1], curves,
+                          title.replace(",", " Pareto:", 1))
+    return ExampleOutput(variants, figures, trajs, notes=[*notes, f"Pareto over R2 in {PARETO_R2}."],
+                         extra={"pareto": table})
+
+
+def rtac_full_state(kind: str, R2_AJ: float, fig: str, title: str, notes: list[str]) -> ExampleOutput:
+    """Examples 5.2/6.2: A1-A4 with R1 = diag(1e3 I2, I2), R2 = 1; AJ with diag(100 I2, I2), R2_AJ."""
+    truth = rtac.model().euler(rtac.TS_S)
+    weights = {s: (s, rtac_weights(1e3, 1.0)) for s in RTAC_SDCS[:4]}
+    weights["AJ"] = ("AJ", rtac_weights(100.0, R2_AJ))
+    variants, trajs = compare(truth, kind, weights, RTAC_STEPS, x0=rtac.X0, tol=RTAC_TOL)
+    return ExampleOutput(variants, time_figures(trajs, fig, title), trajs, notes=[
+        *notes, f"converged: ||x_N|| < {RTAC_TOL:.3g}, a fifth of ||x0||."])
+
+
 @example("5.1", "Full-state-feedback SDRE stabilisation of the Van der Pol oscillator")
 def example_5_1() -> ExampleOutput:
-    truth = _vdp()
-    variants, trajs = compare(truth, "sdre", {s: (s, Weights(VDP_R1, 0.1)) for s in VDP_SDCS},
-                              VDP_FULL_STEPS, x0=vdp.X0, tol=VDP_TOL)
-    curves, table = pareto_sweep(truth, "sdre", VDP_SDCS, VDP_R1, VDP_FULL_STEPS,
-                                 x0=vdp.X0, tol=VDP_TOL)
-    figures = with_pareto(time_figures(trajs, "fig5_1", "Example 5.1, SDRE full-state, Van der Pol"),
-                          "fig5_2_pareto", curves, "Example 5.1 Pareto: SDRE full-state, Van der Pol")
-    return ExampleOutput(variants, figures, trajs, notes=[
+    return vdp_stabilisation("sdre", 0.1, VDP_FULL_STEPS, output=False,
+                             figs=("fig5_1", "fig5_2_pareto"),
+                             title="Example 5.1, SDRE full-state, Van der Pol", notes=[
         "Ts = 0.01 (Euler, 3.62), R1 = 10 I, R2 = 0.1, x0 = [3, 2], 1000 steps.",
         "Js, Jc are sums over k; the thesis's 'normalized' costs are not defined in the text.",
-        "Our inputs peak near 45, the thesis's Fig. 5.1 near 250.",
-        f"Pareto over R2 in {PARETO_R2}."], extra={"pareto": table})
+        "Our inputs peak near 45, the thesis's Fig. 5.1 near 250."])
 
 
 @example("5.2", "Full-state-feedback SDRE stabilisation of the RTAC")
 def example_5_2() -> ExampleOutput:
-    truth = rtac.model().euler(rtac.TS_S)
-    weights = {s: (s, rtac_weights(1e3, 1.0)) for s in RTAC_SDCS[:4]}
-    weights["AJ"] = ("AJ", rtac_weights(100.0, 5.0))
-    variants, trajs = compare(truth, "sdre", weights, RTAC_STEPS, x0=rtac.X0, tol=RTAC_TOL)
-    return ExampleOutput(variants, time_figures(trajs, "fig5_4", "Example 5.2, SDRE full-state, RTAC"),
-                         trajs, notes=[
-        "Ts = 0.001, 10000 steps; R1 = diag(1e3 I2, I2), R2 = 1 (A1-A4); R1 = diag(100 I2, I2), R2 = 5 (AJ).",
-        f"converged: ||x_N|| < {RTAC_TOL:.3g}, a fifth of ||x0||."])
+    return rtac_full_state("sdre", 5.0, "fig5_4", "Example 5.2, SDRE full-state, RTAC", notes=[
+        "Ts = 0.001, 10000 steps; R1 = diag(1e3 I2, I2), R2 = 1 (A1-A4); "
+        "R1 = diag(100 I2, I2), R2 = 5 (AJ)."])
 
 
 @example("5.3", "Output-feedback SDRE stabilisation of the Van der Pol oscillator")
 def example_5_3() -> ExampleOutput:
-    truth = _vdp()
-    w = Weights(VDP_R1, 1.0, VDP_V1, VDP_V2)
-    variants, trajs = compare(truth, "sdre", {s: (s, w) for s in VDP_SDCS}, VDP_OUTPUT_STEPS,
-                              x0=vdp.X0, tol=VDP_TOL)
-    curves, table = pareto_sweep(truth, "sdre", VDP_SDCS, VDP_R1, VDP_OUTPUT_STEPS, x0=vdp.X0,
-                                 tol=VDP_TOL, V1=VDP_V1, V2=VDP_V2)
-    figures = with_pareto(time_figures(trajs, "fig5_5", "Example 5.3, SDRE output feedback, Van der Pol"),
-                          "fig5_6_pareto", curves, "Example 5.3 Pareto: SDRE output feedback, Van der Pol")
-    return ExampleOutput(variants, figures, trajs, notes=[
+    return vdp_stabilisation("sdre", 1.0, VDP_OUTPUT_STEPS, output=True,
+                             figs=("fig5_5", "fig5_6_pareto"),
+                             title="Example 5.3, SDRE output feedback, Van der Pol", notes=[
         "C = [1 0], xhat0 = 0, R1 = 10 I, R2 = 1, V1 = I, V2 = 0.1, 1500 steps.",
-        "Js, Jc are sums over k.", f"Pareto over R2 in {PARETO_R2}."], extra={"pareto": table})
+        "Js, Jc are sums over k."])
 
 
 def rtac_output_cases(kind: str) -> dict[str, tuple[np.ndarray, dict[str, tuple[str, Weights]]]]:

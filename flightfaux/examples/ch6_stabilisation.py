@@ -26,11 +26,8 @@ What we find against the thesis:
 from __future__ import annotations
 
 from flightfaux.examples import ch5
-from flightfaux.examples.ch5 import (RTAC_SDCS, RTAC_TOL, VDP_R1, VDP_SDCS, VDP_TOL, VDP_V1,
-                                     VDP_V2, Weights, compare, pareto_sweep, rtac_output_feedback,
-                                     rtac_weights, time_figures, with_pareto)
+from flightfaux.examples.ch5 import RTAC_TOL, rtac_full_state, rtac_output_feedback, vdp_stabilisation
 from flightfaux.examples.registry import ExampleOutput, example
-from flightfaux.models import rtac, van_der_pol as vdp
 
 # Horizons in steps, read off Figs. 6.1 and 6.4.
 VDP_FULL_STEPS = 1500
@@ -39,45 +36,27 @@ VDP_OUTPUT_STEPS = 2000
 
 @example("6.1", "Full-state-feedback FPRE stabilisation of the Van der Pol oscillator")
 def example_6_1() -> ExampleOutput:
-    truth = vdp.model().euler(vdp.TS_S)
-    variants, trajs = compare(truth, "fpre", {s: (s, Weights(VDP_R1, 0.1)) for s in VDP_SDCS},
-                              VDP_FULL_STEPS, x0=vdp.X0, tol=VDP_TOL)
-    curves, table = pareto_sweep(truth, "fpre", VDP_SDCS, VDP_R1, VDP_FULL_STEPS,
-                                 x0=vdp.X0, tol=VDP_TOL)
-    figures = with_pareto(time_figures(trajs, "fig6_1", "Example 6.1, FPRE full-state, Van der Pol"),
-                          "fig6_2_pareto", curves, "Example 6.1 Pareto: FPRE full-state, Van der Pol")
-    return ExampleOutput(variants, figures, trajs, notes=[
+    return vdp_stabilisation("fpre", 0.1, VDP_FULL_STEPS, output=False,
+                             figs=("fig6_1", "fig6_2_pareto"),
+                             title="Example 6.1, FPRE full-state, Van der Pol", notes=[
         "Ts = 0.01 (Euler, 3.62), R1 = 10 I, R2 = 0.1, P0 = I, x0 = [3, 2], 1500 steps.",
-        "Js, Jc are sums over k; the thesis's 'normalized' costs are not defined in the text.",
-        f"Pareto over R2 in {ch5.PARETO_R2}."], extra={"pareto": table})
+        "Js, Jc are sums over k; the thesis's 'normalized' costs are not defined in the text."])
 
 
 @example("6.2", "Full-state-feedback FPRE stabilisation of the RTAC")
 def example_6_2() -> ExampleOutput:
-    truth = rtac.model().euler(rtac.TS_S)
-    weights = {s: (s, rtac_weights(1e3, 1.0)) for s in RTAC_SDCS[:4]}
-    weights["AJ"] = ("AJ", rtac_weights(100.0, 1.0))
-    variants, trajs = compare(truth, "fpre", weights, ch5.RTAC_STEPS, x0=rtac.X0, tol=RTAC_TOL)
-    return ExampleOutput(variants, time_figures(trajs, "fig6_3", "Example 6.2, FPRE full-state, RTAC"),
-                         trajs, notes=[
+    return rtac_full_state("fpre", 1.0, "fig6_3", "Example 6.2, FPRE full-state, RTAC", notes=[
         "Ts = 0.001, 10000 steps, P0 = I4; R1 = diag(1e3 I2, I2), R2 = 1 (A1-A4); "
-        "R1 = diag(100 I2, I2), R2 = 1 (AJ).",
-        f"converged: ||x_N|| < {RTAC_TOL:.3g}, a fifth of ||x0||."])
+        "R1 = diag(100 I2, I2), R2 = 1 (AJ)."])
 
 
 @example("6.3", "Output-feedback FPRE stabilisation of the Van der Pol oscillator")
 def example_6_3() -> ExampleOutput:
-    truth = vdp.model().euler(vdp.TS_S)
-    w = Weights(VDP_R1, 1.0, VDP_V1, VDP_V2)
-    variants, trajs = compare(truth, "fpre", {s: (s, w) for s in VDP_SDCS}, VDP_OUTPUT_STEPS,
-                              x0=vdp.X0, tol=VDP_TOL)
-    curves, table = pareto_sweep(truth, "fpre", VDP_SDCS, VDP_R1, VDP_OUTPUT_STEPS, x0=vdp.X0,
-                                 tol=VDP_TOL, V1=VDP_V1, V2=VDP_V2)
-    figures = with_pareto(time_figures(trajs, "fig6_4", "Example 6.3, FPRE output feedback, Van der Pol"),
-                          "fig6_5_pareto", curves, "Example 6.3 Pareto: FPRE output feedback, Van der Pol")
-    return ExampleOutput(variants, figures, trajs, notes=[
+    return vdp_stabilisation("fpre", 1.0, VDP_OUTPUT_STEPS, output=True,
+                             figs=("fig6_4", "fig6_5_pareto"),
+                             title="Example 6.3, FPRE output feedback, Van der Pol", notes=[
         "C = [1 0], xhat0 = 0, P0 = Q0 = I, R1 = 10 I, R2 = 1, V1 = I, V2 = 0.1, 2000 steps.",
-        "Js, Jc are sums over k.", f"Pareto over R2 in {ch5.PARETO_R2}."], extra={"pareto": table})
+        "Js, Jc are sums over k."])
 
 
 @example("6.4", "Output-feedback FPRE stabilisation of the RTAC (three measurement cases)")
