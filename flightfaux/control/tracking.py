@@ -21,7 +21,7 @@ import numpy as np
 
 from flightfaux.control.gains import RiccatiLaw
 from flightfaux.riccati import RiccatiError
-from flightfaux.control.policy import Observation, Policy, regulator_gain, rk4_linear
+from flightfaux.control.policy import Observation, Policy, rk4_linear
 from flightfaux.models.base import PseudoLinearModel
 
 
@@ -68,8 +68,9 @@ class Tracking(Policy):
         if self.kind == "sdre" and self.K is not None and step % self.update_every:
             return self.K @ x + self._Kr @ r + self._Kd @ d
         A, B = m.A(x, t), m.B(x, t)
-        K, P = regulator_gain(law, A, B, t)
+        P = law(A, B, t)
         R2inv_Bt = np.linalg.solve(law.R2, B.T)
+        K = -R2inv_Bt @ P  # (5.59), sharing R2^-1 B^T with Kr, Kd and the g-term
         M = A.T - P @ B @ R2inv_Bt  # A^T - P S
         D1 = m.D1(x, t)
         if self.kind == "sdre":
