@@ -8,12 +8,13 @@
 2. fly() marginal time, a 120 s coordinated turn minus a 20 s one (start-up
    cancels), for SDRE with gains every step, SDRE at 2 Hz and FPRE; its ratio
    to (1).  Targets: <= 5x for SDRE (every step), <= 2x for FPRE.
-3. flightfaux.riccati.care against scipy.linalg.solve_continuous_are on the
-   inner (6x6) and outer (4x4) problems met along a real flight.  Targets:
-   >= 10x faster, relative residual <= 1e-9.
-4. Candidate fixes timed in isolation on the same problems (a Newton-Kleinman
-   step warm-started from the previous P; the pieces of one care() call).
-5. --profile: cProfile of a 20 s SDRE flight (and an FPRE one), top 15 functions by
+3. The Riccati solver used in the loop (Newton-Kleinman from the previous
+   step's P, riccati.care_from_guess, with riccati.care from scratch where it
+   cannot vouch for its answer) and riccati.care alone, against
+   scipy.linalg.solve_continuous_are, on the inner (6x6) and outer (4x4)
+   problems of a 20 s flight with gains every step.  Targets: >= 10x faster,
+   relative residual <= 1e-9.
+4. --profile: cProfile of a 20 s SDRE flight (and an FPRE one), top 15 functions by
    cumulative and by total time.
 
 Runs are interleaved (A B A B ...) and medians reported, because the machine is
@@ -33,14 +34,19 @@ import statistics
 import time
 from dataclasses import replace
 
-import jsbsim
-import numpy as np
-import scipy
-import scipy.linalg as sla
+# scipy's baseline single-threaded, as flightfaux itself runs: with one OpenBLAS thread per
+# core, solve_continuous_are on these tiny problems is 7-17x slower on a busy machine.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from flightfaux import riccati, scenarios
-from flightfaux.aircraft.jsbsim_plant import JSBSimAircraft
-from flightfaux.flight import CONTROL_HZ, fly
+import jsbsim  # noqa: E402  (after the thread setting, which numpy reads on import)
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+import scipy.linalg as sla  # noqa: E402
+
+from flightfaux import kernels, riccati, scenarios  # noqa: E402
+from flightfaux.autopilot import dual_loop  # noqa: E402
+from flightfaux.aircraft.jsbsim_plant import JSBSimAircraft  # noqa: E402
+from flightfaux.flight import CONTROL_HZ, fly  # noqa: E402
 
 SCENARIO = "coordinated-turn"
 SHORT_S = 20.0       # the shortest flight the scenario allows (the turn starts at 10 s)
@@ -87,16 +93,36 @@ def fly_s(s) -> float:
     return wall
 
 
+def trim_only(self, k, t, x_in, x_out, r_out, u_out_ref, u_in_ref, *_):
+    """An autopilot that costs nothing: the steady-turn controls, open loop."""
+    return u_in_ref, np.concatenate([[x_in[0]], u_out_ref]), False
+
+
+def marginal_s(kind: str, hz: float, long_s: float, autopilot=None) -> float:
+    call = dual_loop.DualLoopAutopilot.__call__
+    if autopilot is not None:
+        dual_loop.DualLoopAutopilot.__call__ = autopilot
+    try:
+        return fly_s(scenario(kind, hz, long_s)) - fly_s(scenario(kind, hz, SHORT_S))
+    finally:
+        dual_loop.DualLoopAutopilot.__call__ = call
+
+
+FLOOR = "fly() loop alone (open-loop trim controls, no autopilot work)"
+
+
 def measure_loop(repeats: int, long_s: float) -> None:
     steps = int(round((long_s - SHORT_S) * CONTROL_HZ))
     jsb: list[float] = []
     marginal = {label: [] for label, *_ in CASES}
+    marginal[FLOOR] = []
+    for _, kind, hz, _ in CASES:  # compile or load the kernels before anything is timed
+        fly_s(scenario(kind, hz, SHORT_S))
     for i in range(repeats):  # interleaved: every quantity once per pass
         jsb.append(jsbsim_alone_s(steps))
+        marginal[FLOOR].append(marginal_s("sdre", CONTROL_HZ, long_s, trim_only))
         for label, kind, hz, _ in CASES:
-            long_wall = fly_s(scenario(kind, hz, long_s))
-            short_wall = fly_s(scenario(kind, hz, SHORT_S))
-            marginal[label].append(long_wall - short_wall)
+            marginal[label].append(marginal_s(kind, hz, long_s))
         print(f"  pass {i + 1}/{repeats}: JSBSim {jsb[-1]:.2f} s, "
               + ", ".join(f"{k} {v[-1]:.2f} s" for k, v in marginal.items()), flush=True)
     base = statistics.median(jsb)
@@ -106,7 +132,7 @@ def measure_loop(repeats: int, long_s: float) -> None:
     print("|---|---|---|---|---|---|")
     print(f"| JSBSim alone (state + apply + step) | {base:.2f} | {1e6 * base / steps:.0f} | 1.00 "
           f"| | |")
-    for label, kind, hz, target in CASES:
+    for label, kind, hz, target in ((FLOOR, "", 0.0, None), *CASES):
         m = statistics.median(marginal[label])
         ratio = m / base
         verdict = ("" if target is None else
@@ -115,151 +141,78 @@ def measure_loop(repeats: int, long_s: float) -> None:
               f"| {'' if target is None else f'<= {target:g}x'} | {verdict} |")
 
 
-def recorded_problems(duration_s: float, gain_update_hz: float):
-    """The (A, B, R1, R2) every care() call of an SDRE flight received, split by size."""
+def recorded_problems(duration_s: float):
+    """The (A, B, R1, R2) of every SDRE solve of a flight with gains every step, per loop size.
+
+    The autopilot's compiled step is switched off so that each solve passes through
+    ``kernels.sdre_tracking_step`` from Python, where it is recorded; consecutive
+    problems are one control step (1/120 s) apart, as the loop meets them.
+    """
     seen: list[tuple] = []
-    care = riccati.care
+    step = kernels.sdre_tracking_step
+    init = dual_loop.DualLoopAutopilot.__init__
 
-    def recording(A, B, R1, R2):
-        seen.append(tuple(np.array(M, dtype=float) for M in (A, B, R1, R2)))
-        return care(A, B, R1, R2)
+    def recording(A, B, D1, W, R1, R2inv, *rest):
+        seen.append(tuple(np.array(M, dtype=float) for M in (A, B, R1, np.linalg.inv(R2inv))))
+        return step(A, B, D1, W, R1, R2inv, *rest)
 
-    riccati.care = recording  # gains.RiccatiLaw looks riccati.care up at every call
+    def uncompiled(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self._compiled = False
+
+    kernels.sdre_tracking_step = recording  # Tracking looks it up on the module at every call
+    dual_loop.DualLoopAutopilot.__init__ = uncompiled
     try:
-        fly_s(scenario("sdre", gain_update_hz, duration_s))
+        fly_s(scenario("sdre", CONTROL_HZ, duration_s))
     finally:
-        riccati.care = care
+        kernels.sdre_tracking_step = step
+        dual_loop.DualLoopAutopilot.__init__ = init
     return {n: [p for p in seen if p[0].shape[0] == n] for n in (6, 4)}
 
 
-def per_solve_us(solve, problems, passes: int) -> float:
-    times = []
-    for _ in range(passes):
-        t0 = time.perf_counter()
-        for A, B, R1, R2 in problems:
-            solve(A, B, R1, R2)
-        times.append(time.perf_counter() - t0)
-    return 1e6 * statistics.median(times) / len(problems)
+def in_loop_solutions(probs):
+    """What the loop computes: problem k by Newton from problem k-1's P (riccati.care for the
+    first, and wherever Newton cannot vouch for its answer).  Returns (Ps, cold solves)."""
+    P = riccati.care(*probs[0])
+    Ps, cold = [P], 1
+    for A, B, R1, R2 in probs[1:]:
+        P_new = riccati.care_from_guess(A, B, R1, np.linalg.inv(R2), P)
+        if P_new is None:
+            P_new, cold = riccati.care(A, B, R1, R2), cold + 1
+        Ps.append(P := P_new)
+    return Ps, cold
 
 
-def newton_kleinman_step(P, A, B, R1, R2):
-    """One Newton-Kleinman step from P: solve (A - S P)^T X + X (A - S P) = -(R1 + P S P).
-
-    The Lyapunov equation is solved as its n^2 x n^2 Kronecker system, which for
-    n <= 6 is one small dense solve (no Schur form).
-    """
-    n = A.shape[0]
-    S = B @ np.linalg.solve(R2, B.T)
-    Ac = A - S @ P
-    I = np.eye(n)
-    L = np.kron(I, Ac.T) + np.kron(Ac.T, I)
-    X = np.linalg.solve(L, -(R1 + P @ S @ P).reshape(-1)).reshape(n, n)
-    return 0.5 * (X + X.T)
-
-
-def scipy_fallbacks(probs) -> int:
-    """How many of ``probs`` care() hands to scipy (its fast path could not vouch for P)."""
-    calls = 0
-    solve = sla.solve_continuous_are
-
-    def counting(*args):
-        nonlocal calls
-        calls += 1
-        return solve(*args)
-
-    sla.solve_continuous_are = counting  # riccati looks it up on the scipy.linalg module
-    try:
-        for p in probs:
-            riccati.care(*p)
-    finally:
-        sla.solve_continuous_are = solve
-    return calls
+def timed_us(fn, count: int) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return 1e6 * (time.perf_counter() - t0) / count
 
 
 def measure_riccati(problems: dict, passes: int) -> None:
-    print(f"\n### Riccati solver, problems recorded along an SDRE flight, median of {passes} "
-          "interleaved passes\n")
-    print("| problem | count | scipy fallbacks | care us | scipy us | speed-up | "
-          "max rel. residual care | max rel. residual scipy | verdict |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for n, probs in problems.items():
-        care_t, scipy_t = [], []
-        for _ in range(passes):  # interleave the two solvers
-            care_t.append(per_solve_us(riccati.care, probs, 1))
-            scipy_t.append(per_solve_us(sla.solve_continuous_are, probs, 1))
-        c, s = statistics.median(care_t), statistics.median(scipy_t)
-        res_c = max(riccati.care_residual(riccati.care(*p), *p) for p in probs)
-        res_s = max(riccati.care_residual(sla.solve_continuous_are(*p), *p) for p in probs)
-        ok = s / c >= CARE_SPEEDUP_TARGET and res_c <= CARE_RESIDUAL_TARGET
-        print(f"| {'inner' if n == 6 else 'outer'} {n}x{n} | {len(probs)} | {scipy_fallbacks(probs)} "
-              f"| {c:.0f} | {s:.0f} "
-              f"| {s / c:.1f}x | {res_c:.1e} | {res_s:.1e} | {'PASS' if ok else 'FAIL'} "
-              f"(speed-up {s / c / CARE_SPEEDUP_TARGET:.2f} of the 10x target) |")
-
-
-def care_bare(A, B, R1, R2):
-    """The Hamiltonian eigenvector solution with no checks: the floor of care()'s fast path in numpy.
-
-    Same mathematics as riccati._care_hamiltonian (stable eigenvectors [X1; X2], P = X2 X1^-1),
-    without shape checks, np.block, the residual check and the symmetrisation.
-    """
-    n = A.shape[0]
-    H = np.empty((2 * n, 2 * n))
-    H[:n, :n] = A
-    H[:n, n:] = -(B @ np.linalg.solve(R2, B.T))
-    H[n:, :n] = -R1
-    H[n:, n:] = -A.T
-    w, V = np.linalg.eig(H)
-    stable = w.real < 0
-    return np.linalg.solve(V[:n, stable].T, V[n:, stable].T).T.real
-
-
-def measure_candidates(problems: dict, passes: int) -> None:
-    """Costs of the pieces of care() and of a warm-started Newton-Kleinman step, per call."""
-    print("\n### Candidate fixes timed in isolation (per call, us)\n")
-    print("| problem | care() | bare eig path | its max residual | eig of the 2n Hamiltonian "
-          "| care_residual | NK step from previous P | NK residual, 1 step | NK residual, 2 steps "
-          "| FPRE step (RK4) |")
+    print(f"\n### Riccati solvers on the problems of a {SHORT_S:g} s SDRE flight with gains every "
+          f"step, median of {passes} interleaved passes\n")
+    print("| problem | count | scipy us | care() us (from scratch) | in-loop solver us "
+          "(Newton from the last P) | cold solves in the loop | speed-up in the loop "
+          "| speed-up from scratch | max rel. residual in the loop / care / scipy | verdict |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for n, probs in problems.items():
-        Ps = [riccati.care(*p) for p in probs]
-        Hs = []
-        for A, B, R1, R2 in probs:
-            S = B @ np.linalg.solve(R2, B.T)
-            Hs.append(np.block([[A, -S], [-R1, -A.T]]))
-        # Warm start: problem k from the solution of problem k-1 (what the loop would keep).
-        warm = list(zip(Ps[:-1], probs[1:]))
-
-        def nk_all():
-            for P, (A, B, R1, R2) in warm:
-                newton_kleinman_step(P, A, B, R1, R2)
-
-        def timed(fn, count):
-            out = []
-            for _ in range(passes):
-                t0 = time.perf_counter()
-                fn()
-                out.append(time.perf_counter() - t0)
-            return 1e6 * statistics.median(out) / count
-
-        t_care = per_solve_us(riccati.care, probs, passes)
-        t_bare = per_solve_us(care_bare, probs, passes)
-        res_bare = max(riccati.care_residual(care_bare(*p), *p) for p in probs)
-        Ss = [B @ np.linalg.solve(R2, B.T) for _, B, _, R2 in probs]
-        t_fpre = timed(lambda: [riccati.fpre_continuous_step(P, A, S, R1, 1.0 / CONTROL_HZ)
-                                for P, S, (A, _, R1, _) in zip(Ps, Ss, probs)], len(probs))
-        t_eig = timed(lambda: [np.linalg.eig(H) for H in Hs], len(Hs))
-        t_res = timed(lambda: [riccati.care_residual(P, *p) for P, p in zip(Ps, probs)], len(Ps))
-        t_nk = timed(nk_all, len(warm))
-        res1 = res2 = 0.0
-        for P, p in warm:
-            X1 = newton_kleinman_step(P, *p)
-            X2 = newton_kleinman_step(X1, *p)
-            res1 = max(res1, riccati.care_residual(X1, *p))
-            res2 = max(res2, riccati.care_residual(X2, *p))
-        print(f"| {'inner' if n == 6 else 'outer'} {n}x{n} | {t_care:.0f} | {t_bare:.0f} "
-              f"| {res_bare:.1e} | {t_eig:.0f} | {t_res:.0f} | {t_nk:.0f} | {res1:.1e} "
-              f"| {res2:.1e} | {t_fpre:.0f} |")
+        in_loop_solutions(probs[:3])  # compile or load the kernels first
+        t_scipy, t_care, t_loop = [], [], []
+        for _ in range(passes):  # interleaved
+            t_scipy.append(timed_us(lambda: [sla.solve_continuous_are(*p) for p in probs],
+                                    len(probs)))
+            t_care.append(timed_us(lambda: [riccati.care(*p) for p in probs], len(probs)))
+            t_loop.append(timed_us(lambda: in_loop_solutions(probs), len(probs)))
+        s, c, lo = (statistics.median(t) for t in (t_scipy, t_care, t_loop))
+        Ps, cold = in_loop_solutions(probs)
+        res_l = max(riccati.care_residual(P, *p) for P, p in zip(Ps, probs))
+        res_c = max(riccati.care_residual(riccati.care(*p), *p) for p in probs)
+        res_s = max(riccati.care_residual(sla.solve_continuous_are(*p), *p) for p in probs)
+        ok = s / lo >= CARE_SPEEDUP_TARGET and res_l <= CARE_RESIDUAL_TARGET
+        print(f"| {'inner' if n == 6 else 'outer'} {n}x{n} | {len(probs)} | {s:.0f} | {c:.0f} "
+              f"| {lo:.1f} | {cold} | {s / lo:.0f}x | {s / c:.1f}x "
+              f"| {res_l:.1e} / {res_c:.1e} / {res_s:.1e} | {'PASS' if ok else 'FAIL'} |")
 
 
 def profile(kind: str, duration_s: float) -> None:
@@ -274,15 +227,15 @@ def profile(kind: str, duration_s: float) -> None:
     print(f"\n### Profile: one {duration_s:g} s {kind.upper()} flight, every step ({steps} steps), "
           f"{total:.2f} s under cProfile\n")
     # Share of the profiled time inside a few functions (cumulative, so nested calls count).
-    watch = {"riccati.care": ("riccati.py", "care"),
-             "  of which care_residual": ("riccati.py", "care_residual"),
-             "  of which _care_hamiltonian": ("riccati.py", "_care_hamiltonian"),
-             "riccati.fpre_continuous_step": ("riccati.py", "fpre_continuous_step"),
-             "Tracking.__call__ (both loops)": ("tracking.py", "__call__"),
-             "sdc.inner_matrices": ("sdc.py", "inner_matrices"),
-             "sdc.outer_B": ("sdc.py", "outer_B"),
+    watch = {"DualLoopAutopilot.__call__ (both loops)": ("dual_loop.py", "__call__"),
+             "  of which the compiled SDRE step": ("dual_loop.py", "_sdre_step"),
+             "  of which the compiled FPRE step": ("dual_loop.py", "_fpre_step"),
+             "  of which Tracking.__call__ (first step)": ("tracking.py", "__call__"),
              "JSBSimAircraft.step": ("jsbsim_plant.py", "step"),
              "JSBSimAircraft.state": ("jsbsim_plant.py", "state"),
+             "JSBSimAircraft.apply": ("jsbsim_plant.py", "apply"),
+             "flight._departure": ("flight.py", "_departure"),
+             "flight._Metrics.add": ("flight.py", "add"),
              "flight._row (telemetry)": ("flight.py", "_row")}
     print("| function | cumulative s | share | us per step | calls |")
     print("|---|---|---|---|---|")
@@ -320,11 +273,10 @@ def main() -> None:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset (one per core)')}")
     print("(shared machine: wall times are noisy; compare the ratios, measured side by side)\n")
     measure_loop(repeats, long_s)
-    # Gains at 10 Hz over 20 s: 200 problems per loop, half of them in the turn.
-    problems = recorded_problems(SHORT_S, 2.0 if args.quick else 10.0)
-    passes = 3 if args.quick else 5 * repeats
-    measure_riccati(problems, passes)
-    measure_candidates(problems, passes)
+    problems = recorded_problems(SHORT_S)  # 2400 problems per loop, half of them in the turn
+    if args.quick:
+        problems = {n: p[:240] for n, p in problems.items()}
+    measure_riccati(problems, 1 if args.quick else 2 * repeats + 1)
     if args.profile:
         for kind in ("sdre", "fpre"):
             profile(kind, SHORT_S)

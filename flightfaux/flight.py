@@ -16,11 +16,12 @@ import math
 import time
 from dataclasses import asdict
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
 from flightfaux.aircraft.jsbsim_plant import X_IN, X_OUT, JSBSimAircraft
-from flightfaux.aircraft.jsbsim_plant import StateIndex as S
+from flightfaux.aircraft.jsbsim_plant import StateIndex
 from flightfaux.aircraft.parameters import isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn
 from flightfaux.autopilot.dual_loop import DualLoopAutopilot, Weights
@@ -30,6 +31,8 @@ from flightfaux.telemetry.columns import FLIGHT_COLUMNS, INDEX
 from flightfaux.telemetry.csv_sink import CsvSink
 from flightfaux.telemetry.sink import Sink, SinkSet
 
+# The state's indices as plain ints: an IntEnum index costs numpy a slow path, every step.
+S = SimpleNamespace(**{i.name: int(i) for i in StateIndex})
 CONTROL_HZ = 120.0
 DEPARTURE_BANK_RAD = math.radians(80.0)
 BLOCK_S = 5.0  # sim seconds of telemetry handed to the sinks at a time
@@ -101,7 +104,7 @@ class _Metrics:
 
 
 def _departure(s: np.ndarray, stall_mps: float) -> str | None:
-    if not np.all(np.isfinite(s)):
+    if not np.isfinite(s).all():
         return "state is not finite"
     if s[S.h_m] <= 0.0:
         return f"crashed (h = {s[S.h_m]:.1f} m)"
@@ -166,6 +169,7 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
     wall0 = time.perf_counter()
     k = 0
     try:
+        turn_entry_k = int(round(m.start_s * CONTROL_HZ)) if turning else -1
         for k in range(steps):
             t = k * dt
             s = aircraft.state()
@@ -173,7 +177,7 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
             if why:
                 failure, t_fail = why, t
                 break
-            if turning and k == int(round(m.start_s * CONTROL_HZ)):
+            if k == turn_entry_k:
                 event(t, f"turn entry: {m.direction}, radius {m.radius_m:g} m, "
                               f"bank {math.degrees(abs(cmd.bank_rad)):.0f} deg")
             r_out = cmd.r_out[k]
@@ -199,6 +203,10 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
         failure, t_fail = f"Riccati failure: {exc}", k * dt
     except KeyboardInterrupt:
         failure, t_fail = "interrupted", k * dt
+    except SystemError as exc:
+        if not _interrupt_in(exc):
+            raise
+        failure, t_fail = "interrupted", k * dt
     finally:
         if block:
             _hand_over(live, block)
@@ -223,6 +231,16 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
         if out_dir:
             Path(out_dir, "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _interrupt_in(exc: BaseException | None) -> bool:
+    """Ctrl-C while a compiled kernel hands its results back to Python reaches the loop as
+    a SystemError caused by the KeyboardInterrupt (numba wraps it)."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def _hand_over(live: SinkSet, block: list[np.ndarray]) -> None:

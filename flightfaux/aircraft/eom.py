@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from flightfaux.aircraft.parameters import TacticalUAV
 
@@ -34,6 +35,7 @@ def air_data(x_in, rho_kgpm3: float) -> tuple[float, float, float, float]:
     return V, 0.5 * rho_kgpm3 * V * V, math.atan2(w, u), math.atan2(v, math.sqrt(Vuw2))
 
 
+@njit(cache=True, nogil=True)
 def gravity_body_mps2(g_mps2: float, phi: float, theta: float) -> np.ndarray:
     """Gravity in body axes, the right-hand terms of (7.1)-(7.3) divided by m."""
     ct = math.cos(theta)

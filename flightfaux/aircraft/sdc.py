@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from flightfaux.aircraft import eom
 from flightfaux.aircraft.parameters import TacticalUAV
@@ -41,66 +42,97 @@ INNER_DISTURBANCE_NAMES = ("gx_mps2", "gy_mps2", "gz_mps2", "dp_rps2", "dq_rps2"
 OUTER_STATE_NAMES = ("phi_rad", "theta_rad", "psi_rad", "h_m")
 
 
-def _atan_ratio(t: float) -> float:
-    """atan(t)/t, continuous at 0 (atan is accurate to full precision for tiny t)."""
-    return math.atan(t) / t if t else 1.0
-
-
-def inner_matrices(params: TacticalUAV, x_in, rho_kgpm3: float) -> tuple[np.ndarray, np.ndarray]:
-    """A_in(x_in) of (7.18)-(7.22) and B_in(x_in) of (7.23), with the changes of the module docstring."""
+def sdc_constants(params: TacticalUAV, rho_kgpm3: float) -> np.ndarray:
+    """The flight-condition-independent products the inner SDC needs, in :func:`inner_sdc`'s order."""
     P = params
-    u, v, w, p, q, r = (float(s) for s in x_in[:6])
-    if not u > 0.0:
-        raise ValueError(f"inner_matrices: the SDC needs forward flight, u > 0; got u = {u} m/s")
+    c1, c2, c3, c4, c5, c6, c7, c8, c9 = P.inertia_constants
+    return np.array([
+        0.5 * rho_kgpm3 * P.wing_area_m2, P.mass_kg, P.span_m, P.chord_m,
+        P.b_over_2u0_s, P.c_over_2u0_s,
+        P.CD0, P.CD_alpha, P.CL0, P.CL_alpha, P.CL_q + P.CL_alphadot, P.CL_de, P.CD_de,
+        P.CY_beta, P.CY_p, P.CY_r, P.CY_da, P.CY_dr,
+        # roll (c3 L + c4 N), pitch (c7 M) and yaw (c4 L + c9 N) derivative combinations
+        c3 * P.Cl_beta + c4 * P.Cn_beta, c3 * P.Cl_p + c4 * P.Cn_p, c3 * P.Cl_r + c4 * P.Cn_r,
+        c3 * P.Cl_da + c4 * P.Cn_da, c3 * P.Cl_dr + c4 * P.Cn_dr,
+        c7 * P.Cm0, c7 * P.Cm_alpha, c7 * (P.Cm_q + P.Cm_alphadot), c7 * P.Cm_de,
+        c4 * P.Cl_beta + c9 * P.Cn_beta, c4 * P.Cl_p + c9 * P.Cn_p, c4 * P.Cl_r + c9 * P.Cn_r,
+        c4 * P.Cl_da + c9 * P.Cn_da, c4 * P.Cl_dr + c9 * P.Cn_dr,
+        c1, c2, c5, c6, c8])
+
+
+@njit(cache=True, nogil=True)
+def _atan_ratio(t):
+    """atan(t)/t, continuous at 0 (atan is accurate to full precision for tiny t)."""
+    return math.atan(t) / t if t != 0.0 else 1.0
+
+
+@njit(cache=True, nogil=True)
+def inner_sdc(k, x):
+    """A_in, B_in from the constants k of :func:`sdc_constants` (compiled: called every step)."""
+    (half_rho_S, m, b, c, bh, ch, CD0, CD_alpha, CL0, CL_alpha, CLqa, CL_de, CD_de,
+     CY_beta, CY_p, CY_r, CY_da, CY_dr, L_beta, L_p, L_r, L_da, L_dr, M0, M_alpha, M_q, M_de,
+     N_beta, N_p, N_r, N_da, N_dr, c1, c2, c5, c6, c8) = (
+        k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12], k[13],
+        k[14], k[15], k[16], k[17], k[18], k[19], k[20], k[21], k[22], k[23], k[24], k[25], k[26],
+        k[27], k[28], k[29], k[30], k[31], k[32], k[33], k[34], k[35], k[36])
+    u, v, w, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
     Vuw = math.sqrt(u * u + w * w)
-    V2 = Vuw * Vuw + v * v
-    qS = 0.5 * rho_kgpm3 * V2 * P.wing_area_m2
+    qS = half_rho_S * (Vuw * Vuw + v * v)
     alpha = math.atan2(w, u)
     ca, sa, ta = u / Vuw, w / Vuw, w / u
     alpha_per_w_u = _atan_ratio(ta)            # alpha = alpha_per_w_u * w / u
     beta_per_v = _atan_ratio(v / Vuw) / Vuw    # beta = beta_per_v * v
-    m, b, c, bh, ch = P.mass_kg, P.span_m, P.chord_m, P.b_over_2u0_s, P.c_over_2u0_s
-    c1, c2, c3, c4, c5, c6, c7, c8, c9 = P.inertia_constants
     kF = qS / (m * Vuw)
     qSm, qSb, qSc = qS / m, qS * b, qS * c
-    CLqa = P.CL_q + P.CL_alphadot
 
     A = np.zeros((6, 6))
-    A[0, 0] = -kF * (P.CD0 + P.CD_alpha * alpha)
-    A[0, 2] = kF * (P.CL0 + P.CL_alpha * alpha)
+    A[0, 0] = -kF * (CD0 + CD_alpha * alpha)
+    A[0, 2] = kF * (CL0 + CL_alpha * alpha)
     A[0, 4] = qSm * ch * CLqa * sa - w
     A[0, 5] = v
-    A[1, 1] = qSm * P.CY_beta * beta_per_v
-    A[1, 3] = qSm * bh * P.CY_p + w
-    A[1, 5] = qSm * bh * P.CY_r - u
-    A[2, 0] = -kF * (P.CD0 * ta + P.CL0)
-    A[2, 2] = -kF * (P.CD_alpha * alpha + P.CL_alpha * alpha_per_w_u)
+    A[1, 1] = qSm * CY_beta * beta_per_v
+    A[1, 3] = qSm * bh * CY_p + w
+    A[1, 5] = qSm * bh * CY_r - u
+    A[2, 0] = -kF * (CD0 * ta + CL0)
+    A[2, 2] = -kF * (CD_alpha * alpha + CL_alpha * alpha_per_w_u)
     A[2, 3] = -v
     A[2, 4] = -qSm * ch * CLqa * ca + u
-    A[3, 1] = qSb * (c3 * P.Cl_beta + c4 * P.Cn_beta) * beta_per_v
-    A[3, 3] = qSb * bh * (c3 * P.Cl_p + c4 * P.Cn_p) + c2 * q
-    A[3, 5] = qSb * bh * (c3 * P.Cl_r + c4 * P.Cn_r) + c1 * q
-    A[4, 0] = qSc * c7 * P.Cm0 / u
-    A[4, 2] = qSc * c7 * P.Cm_alpha * alpha_per_w_u / u
+    A[3, 1] = qSb * L_beta * beta_per_v
+    A[3, 3] = qSb * bh * L_p + c2 * q
+    A[3, 5] = qSb * bh * L_r + c1 * q
+    A[4, 0] = qSc * M0 / u
+    A[4, 2] = qSc * M_alpha * alpha_per_w_u / u
     A[4, 3] = -c6 * p
-    A[4, 4] = qSc * c7 * ch * (P.Cm_q + P.Cm_alphadot)
+    A[4, 4] = qSc * ch * M_q
     A[4, 5] = c5 * p + c6 * r
-    A[5, 1] = qSb * (c4 * P.Cl_beta + c9 * P.Cn_beta) * beta_per_v
-    A[5, 3] = qSb * bh * (c4 * P.Cl_p + c9 * P.Cn_p) + c8 * q
-    A[5, 5] = qSb * bh * (c4 * P.Cl_r + c9 * P.Cn_r) - c2 * q
+    A[5, 1] = qSb * N_beta * beta_per_v
+    A[5, 3] = qSb * bh * N_p + c8 * q
+    A[5, 5] = qSb * bh * N_r - c2 * q
 
     B = np.zeros((6, 4))
-    B[0, 1] = qSm * (P.CL_de * sa - P.CD_de * ca)
+    B[0, 1] = qSm * (CL_de * sa - CD_de * ca)
     B[0, 3] = 1.0 / m
-    B[1, 0] = qSm * P.CY_da
-    B[1, 2] = qSm * P.CY_dr
-    B[2, 1] = -qSm * (P.CL_de * ca + P.CD_de * sa)
-    B[3, 0] = qSb * (c3 * P.Cl_da + c4 * P.Cn_da)
-    B[3, 2] = qSb * (c3 * P.Cl_dr + c4 * P.Cn_dr)
-    B[4, 1] = qSc * c7 * P.Cm_de
-    B[5, 0] = qSb * (c4 * P.Cl_da + c9 * P.Cn_da)
-    B[5, 2] = qSb * (c4 * P.Cl_dr + c9 * P.Cn_dr)
+    B[1, 0] = qSm * CY_da
+    B[1, 2] = qSm * CY_dr
+    B[2, 1] = -qSm * (CL_de * ca + CD_de * sa)
+    B[3, 0] = qSb * L_da
+    B[3, 2] = qSb * L_dr
+    B[4, 1] = qSc * M_de
+    B[5, 0] = qSb * N_da
+    B[5, 2] = qSb * N_dr
     return A, B
+
+
+def _checked_state(x_in) -> np.ndarray:
+    x = np.ascontiguousarray(x_in[:6], dtype=float)
+    if not x[0] > 0.0:
+        raise ValueError(f"inner_matrices: the SDC needs forward flight, u > 0; got u = {x[0]} m/s")
+    return x
+
+
+def inner_matrices(params: TacticalUAV, x_in, rho_kgpm3: float) -> tuple[np.ndarray, np.ndarray]:
+    """A_in(x_in) of (7.18)-(7.22) and B_in(x_in) of (7.23), with the changes of the module docstring."""
+    return inner_sdc(sdc_constants(params, rho_kgpm3), _checked_state(x_in))
 
 
 def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarray:
@@ -108,6 +140,7 @@ def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarr
     return np.concatenate([eom.gravity_body_mps2(params.g_mps2, phi, theta), np.zeros(3)])
 
 
+@njit(cache=True, nogil=True)
 def outer_B(phi: float, theta: float) -> np.ndarray:
     """B_out(phi, theta) of (7.30), 4 x 6."""
     sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
@@ -133,16 +166,14 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         return xdot
 
     last: dict = {}
+    k = sdc_constants(params, rho_kgpm3)
 
     def matrices(x):
         # A, B and (through D1) B again are asked for at one state each step: build them once.
         key = np.asarray(x, dtype=float).tobytes()
         if key not in last:
             last.clear()
-            A, B = inner_matrices(params, x, rho_kgpm3)
-            A.setflags(write=False)  # shared between callers: never modified in place
-            B.setflags(write=False)
-            last[key] = A, B
+            last[key] = inner_sdc(k, _checked_state(x))
         return last[key]
 
     return PseudoLinearModel(

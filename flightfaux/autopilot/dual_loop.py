@@ -27,11 +27,14 @@ core's disturbance channel used as it stands, not a change to the laws.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from flightfaux.aircraft import sdc
+from flightfaux import kernels, riccati
+from flightfaux.aircraft import eom, sdc
 from flightfaux.aircraft.parameters import TacticalUAV
 from flightfaux.control.policy import Observation
 from flightfaux.control.tracking import Tracking
@@ -78,12 +81,10 @@ def outer_model_airspeed_held(speed: _MeasuredSpeed) -> PseudoLinearModel:
     whose reference values enter as the disturbance d through B_out[:, 1:].
     """
     def A(x, t=0.0):
-        out = np.zeros((4, 4))
-        out[3, 1] = speed.u_mps * np.sinc(x[1] / np.pi)  # u sin(theta)/theta
-        return out
+        return _outer_matrices(speed.u_mps, x[0], x[1])[0]
 
     def B(x, t=0.0):
-        return sdc.outer_B(x[0], x[1])[:, 1:]
+        return _outer_matrices(speed.u_mps, x[0], x[1])[1]
 
     def f(x, du, d, t):
         return sdc.outer_B(x[0], x[1]) @ np.concatenate([[speed.u_mps], du + d])
@@ -104,19 +105,105 @@ def inner_model_with_trim(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinear
 
     return PseudoLinearModel(
         name="tactical_uav_inner_with_trim", f=f, sdc=base.sdc, input_matrix=base.input_matrix,
-        disturbance_matrix=lambda x, t=0.0: np.hstack([np.eye(6), base.input_matrix(x, t)]),
+        disturbance_matrix=lambda x, t=0.0: _inner_D1(base.input_matrix(x, t)),
         H=np.eye(6), state_names=base.state_names,
         input_names=tuple(f"d{n}" for n in base.input_names),
         disturbance_names=tuple(base.disturbance_names) + tuple(f"{n}_ref" for n in base.input_names),
         params=base.params)
 
 
+@njit(cache=True, nogil=True)
+def _outer_matrices(u_mps, phi, theta):
+    """A_out of (7.28) with u measured, u sin(theta)/theta in its (h, theta) entry, and
+    B_out[:, 1:] of (7.30), the columns of the outer inputs [v w p q r]."""
+    A = np.zeros((4, 4))
+    A[3, 1] = u_mps * (math.sin(theta) / theta if theta != 0.0 else 1.0)
+    return A, sdc.outer_B(phi, theta)[:, 1:].copy()
+
+
+@njit(cache=True, nogil=True)
+def _inner_D1(B_in):
+    """D1 = [I6, B_in]: the gravity terms and the trim inputs u_ref enter as disturbances."""
+    D1 = np.zeros((6, 6 + B_in.shape[1]))
+    for i in range(6):
+        D1[i, i] = 1.0
+        D1[i, 6:] = B_in[i]
+    return D1
+
+
+@njit(cache=True, nogil=True)
+def _inner_reference(g_mps2, x_out, vwpqr, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad):
+    """(r_in, d_in): r_in = [V_cmd cos(alpha) cos(beta), the outer loop's v w p q r];
+    d_in = [gravity (7.25); u_ref]."""
+    r_in = np.empty(6)
+    r_in[0] = airspeed_cmd_mps * math.cos(alpha_rad) * math.cos(beta_rad)
+    r_in[1:] = vwpqr
+    d_in = np.zeros(6 + u_in_ref.size)
+    d_in[:3] = eom.gravity_body_mps2(g_mps2, x_out[0], x_out[1])
+    d_in[6:] = u_in_ref
+    return r_in, d_in
+
+
+@njit(cache=True, nogil=True)
+def _clipped(controls, lo, hi):
+    out = np.minimum(np.maximum(controls, lo), hi)
+    return out, bool(np.any(out != controls))
+
+
+@njit(cache=True, nogil=True)
+def _sdre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, W_i, R1_i, R2inv_i, P_i, x_in, x_out,
+               r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad, lo, hi, tol,
+               max_iter):
+    """Both SDRE loops of one control step, compiled: the same kernels as Tracking's.
+    Returns (ok, controls, r_in, saturated, (P, K, Kr, Kd) outer, (P, K, Kr, Kd) inner)."""
+    A_o, B_o = _outer_matrices(x_in[0], x_out[0], x_out[1])
+    du_o, P_o, K_o, Kr_o, Kd_o, ok_o = kernels.sdre_tracking_step(
+        A_o, B_o, B_o, W_o, R1_o, R2inv_o, P_o, x_out, r_out, u_out_ref, tol, max_iter)
+    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
+                                  alpha_rad, beta_rad)
+    A_i, B_i = sdc.inner_sdc(k_sdc, x_in)
+    du_i, P_i, K_i, Kr_i, Kd_i, ok_i = kernels.sdre_tracking_step(
+        A_i, B_i, _inner_D1(B_i), W_i, R1_i, R2inv_i, P_i, x_in, r_in, d_in, tol, max_iter)
+    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
+    return (ok_o and ok_i, controls, r_in, saturated, (P_o, K_o, Kr_o, Kd_o),
+            (P_i, K_i, Kr_i, Kd_i))
+
+
+@njit(cache=True, nogil=True)
+def _fpre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, g_o, W_i, R1_i, R2inv_i, P_i, g_i,
+               g_steady, x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad,
+               beta_rad, lo, hi, dt, stable_step):
+    """Both FPRE loops of one control step, compiled: the same kernels as Tracking's.
+    Returns (controls, r_in, saturated, (P_next, g_next, K, finite) outer, the same inner)."""
+    A_o, B_o = _outer_matrices(x_in[0], x_out[0], x_out[1])
+    du_o, P_o, g_o, K_o, ok_o = kernels.fpre_tracking_step(
+        A_o, B_o, B_o, W_o, R1_o, R2inv_o, P_o, g_o, g_steady, x_out, r_out, u_out_ref, dt,
+        stable_step)
+    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
+                                  alpha_rad, beta_rad)
+    A_i, B_i = sdc.inner_sdc(k_sdc, x_in)
+    du_i, P_i, g_i, K_i, ok_i = kernels.fpre_tracking_step(
+        A_i, B_i, _inner_D1(B_i), W_i, R1_i, R2inv_i, P_i, g_i, g_steady, x_in, r_in, d_in, dt,
+        stable_step)
+    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
+    return controls, r_in, saturated, (P_o, g_o, K_o, ok_o), (P_i, g_i, K_i, ok_i)
+
+
 class DualLoopAutopilot:
-    """Outer and inner Tracking policies in cascade, run at every control step."""
+    """Outer and inner Tracking policies in cascade, run at every control step.
+
+    With gains at every step (and always for FPRE) a step runs as one compiled call
+    (:func:`_sdre_step`, :func:`_fpre_step`) built from the same kernels as
+    :class:`Tracking`, reading and writing the two policies' state.  The policies
+    themselves run the steps the compiled call does not cover: the first (the CAREs
+    from scratch), any step whose Newton solve cannot be certified, and the held
+    gains between updates when ``update_every`` > 1.
+    """
 
     def __init__(self, kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
                  update_every: int = 1, weights: Weights = Weights()):
         self.params = params
+        self.kind = kind
         self.inner = Tracking(inner_model_with_trim(params, rho_kgpm3), kind, np.diag(weights.R1_in),
                               np.diag(weights.R2_in), dt=dt_s, update_every=update_every)
         self.speed = _MeasuredSpeed()
@@ -124,6 +211,8 @@ class DualLoopAutopilot:
                               np.diag(weights.R2_out), dt=dt_s, update_every=update_every)
         self.lo = params.controls_min
         self.hi = params.controls_max
+        self._k_sdc = sdc.sdc_constants(params, rho_kgpm3)
+        self._compiled = kind == "fpre" or update_every == 1
 
     def reset(self) -> None:
         self.inner.reset()
@@ -133,13 +222,33 @@ class DualLoopAutopilot:
                  airspeed_cmd_mps: float, alpha_rad: float, beta_rad: float):
         """(controls [da de dr T] clipped to the limits, r_in [u v w p q r], saturated?)."""
         self.speed.u_mps = float(x_in[0])
-        vwpqr = u_out_ref + self.outer(Observation(k, t, x_out, x_out, r_out, u_out_ref))
-        u_cmd = airspeed_cmd_mps * np.cos(alpha_rad) * np.cos(beta_rad)
-        r_in = np.concatenate([[u_cmd], vwpqr])
-        d_in = np.concatenate([sdc.inner_disturbance(self.params, x_out[0], x_out[1]), u_in_ref])
-        controls = u_in_ref + self.inner(Observation(k, t, x_in, x_in, r_in, d_in))
-        clipped = np.clip(controls, self.lo, self.hi)
-        return clipped, r_in, bool(np.any(clipped != controls))
+        o, i = self.outer, self.inner
+        lo, li = o.laws[0], i.laws[0]
+        args = (x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad,
+                self.lo, self.hi)
+        if self._compiled and lo.P is not None and li.P is not None:
+            g = self.params.g_mps2
+            if self.kind == "sdre":
+                ok, controls, r_in, saturated, outer, inner = _sdre_step(
+                    self._k_sdc, g, o.W, lo.R1, lo.R2inv, lo.P, i.W, li.R1, li.R2inv, li.P, *args,
+                    riccati.NEWTON_TOL, riccati.NEWTON_MAX_ITER)
+                if ok:
+                    o.take_gains(*outer)
+                    i.take_gains(*inner)
+                    return controls, r_in, saturated
+            else:
+                controls, r_in, saturated, outer, inner = _fpre_step(
+                    self._k_sdc, g, o.W, lo.R1, lo.R2inv, lo.P, o.g_or_zero, i.W, li.R1,
+                    li.R2inv, li.P, i.g_or_zero, o.g is None, *args, o.dt, riccati.RK4_STABLE_STEP)
+                o.advance(*outer, t)
+                i.advance(*inner, t)
+                return controls, r_in, saturated
+        vwpqr = u_out_ref + o(Observation(k, t, x_out, x_out, r_out, u_out_ref))
+        r_in, d_in = _inner_reference(self.params.g_mps2, x_out, vwpqr, u_in_ref, airspeed_cmd_mps,
+                                      alpha_rad, beta_rad)
+        controls, saturated = _clipped(u_in_ref + i(Observation(k, t, x_in, x_in, r_in, d_in)),
+                                       self.lo, self.hi)
+        return controls, r_in, saturated
 
     def diagnostics(self) -> dict[str, float]:
         i, o = self.inner.diagnostics(), self.outer.diagnostics()

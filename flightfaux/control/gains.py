@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flightfaux import riccati
+from flightfaux import kernels, riccati
 
 KINDS = ("sdre", "fpre", "fixed", "schedule")
 
@@ -65,6 +65,7 @@ class RiccatiLaw:
             raise ValueError(f"unknown Riccati law {self.kind!r}; choose one of {KINDS}")
         self.R1 = np.atleast_2d(np.asarray(self.R1, dtype=float))
         self.R2 = np.atleast_2d(np.asarray(self.R2, dtype=float))
+        self.R2inv = np.linalg.inv(self.R2)
         if isinstance(self.P0, str) and self.P0 != "are":
             raise ValueError(f"P0 must be a matrix or 'are', got {self.P0!r}")
         if self.kind == "fpre":
@@ -81,7 +82,31 @@ class RiccatiLaw:
         self.stats = RiccatiStats()
 
     def _solve(self, A, B):
-        return (riccati.dare if self.discrete else riccati.care)(A, B, self.R1, self.R2)
+        if self.discrete:
+            return riccati.dare(A, B, self.R1, self.R2)
+        if self.P is not None:  # warm start from the last P: the problems change little per step
+            P = riccati.care_from_guess(A, B, self.R1, self.R2inv, self.P)
+            if P is not None:
+                return P
+        return riccati.care(A, B, self.R1, self.R2)
+
+    def initial(self, A, B) -> np.ndarray:
+        """P of this step for an FPRE law; with P0 = "are", the algebraic solution at the first point."""
+        if self.P is None:
+            self.accept(self._solve(A, B))
+        return self.P
+
+    def advance(self, P_next: np.ndarray, finite: bool | None = None) -> None:
+        """Take the FPRE solution of the next step; ``finite`` if the caller (a compiled
+        step) has already checked it."""
+        if not (np.all(np.isfinite(P_next)) if finite is None else finite):
+            raise riccati.RiccatiError("forward Riccati solution is no longer finite (finite escape)")
+        self.P = P_next
+
+    def accept(self, P: np.ndarray) -> None:
+        """Take an SDRE solution the caller solved and certified (a compiled step)."""
+        self.P = P
+        self.stats.solves += 1
 
     def __call__(self, A: np.ndarray, B: np.ndarray, t: float = 0.0) -> np.ndarray:
         """P to use at this step, given the pseudo-linear A, B of this step.
@@ -93,21 +118,18 @@ class RiccatiLaw:
             self.P = np.asarray(self.schedule(t), dtype=float)
             return self.P
         if self.kind == "fpre":
-            if self.P is None:  # P0 == "are": start from the algebraic solution here
-                self.P = self._solve(A, B)
-                self.stats.solves += 1
-            P_now = self.P
+            P_now = self.initial(A, B)
             if self.discrete:
-                self.P = riccati.fpre_discrete_step(P_now, A, B, self.R1, self.R2)
+                P_next = riccati.fpre_discrete_step(P_now, A, B, self.R1, self.R2)
             else:
-                S = B @ np.linalg.solve(self.R2, B.T)
-                self.P = riccati.fpre_continuous_step(P_now, A, S, self.R1, self.dt)
+                S = kernels.input_weight(np.ascontiguousarray(B, dtype=float), self.R2inv)[0]
+                P_next = riccati.fpre_continuous_step(P_now, A, S, self.R1, self.dt)
+            self.advance(P_next)
             return P_now
         if self.kind == "fixed" and self.P is not None:
             return self.P
         try:
-            self.P = self._solve(A, B)
-            self.stats.solves += 1
+            self.accept(self._solve(A, B))
         except riccati.RiccatiError as exc:
             self.stats.failures += 1
             self.stats.last_failure = str(exc)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightfaux import riccati
+from flightfaux import kernels, riccati
 from flightfaux.control.gains import RiccatiLaw
 
 
@@ -55,8 +55,18 @@ class Policy:
         return tuple("P" if i == 0 else "Q" for i, _ in enumerate(self.laws))
 
 
+def _fpre_discrete_gain(law: RiccatiLaw, A, B):
+    """(K, P_k) of a discrete FPRE law, which steps on to P_{k+1} in the same pass (3.45), (5.23)."""
+    P = law.initial(A, B)
+    K, P_next = riccati.discrete_gain_step(P, A, B, law.R1, law.R2)
+    law.advance(P_next, finite=True)  # discrete_gain_step raised if it was not
+    return K, P
+
+
 def regulator_gain(law: RiccatiLaw, A, B, t: float):
     """(K, P): K = -R2^-1 B^T P (5.10) in continuous time, -(B^T P B + R2)^-1 B^T P A (5.23) in discrete."""
+    if law.discrete and law.kind == "fpre":
+        return _fpre_discrete_gain(law, A, B)
     P = law(A, B, t)
     if law.discrete:
         return riccati.discrete_gain(P, A, B, law.R2), P
@@ -67,18 +77,21 @@ def estimator_gain(law: RiccatiLaw, A, C, t: float):
     """(F, Q) by duality: F = Q C^T V2^-1 (5.16) or A Q C^T (C Q C^T + V2)^-1 (5.45), (3.76).
 
     ``law`` carries V1, V2 as its R1, R2 and is fed (A^T, C^T), so Q solves
-    (5.17) / (5.46) / (3.77) with the same solver as the regulator.
+    (5.17) / (5.46) / (3.77) with the same solver as the regulator; in discrete time
+    F^T is minus the regulator gain (5.23) of (A^T, C^T, Q, V2), Q and V2 being symmetric.
     """
-    Q = law(A.T, C.T, t)
+    At, Ct = A.mT, C.mT  # .mT, not .T: stacks (..., n, n) of a batch transpose matrix by matrix
+    if law.discrete and law.kind == "fpre":
+        K, Q = _fpre_discrete_gain(law, At, Ct)
+        return -K.mT, Q
+    Q = law(At, Ct, t)
     if law.discrete:
-        return A @ Q @ C.T @ np.linalg.inv(C @ Q @ C.T + law.R2), Q
-    return Q @ C.T @ np.linalg.inv(law.R2), Q
+        return -riccati.discrete_gain(Q, At, Ct, law.R2).mT, Q
+    return Q @ Ct @ np.linalg.inv(law.R2), Q
 
 
 def rk4_linear(M: np.ndarray, c: np.ndarray, x: np.ndarray, dt: float) -> np.ndarray:
     """One RK4 step of xdot = M x + c with M, c frozen over dt (a sampled compensator)."""
-    k1 = M @ x + c
-    k2 = M @ (x + 0.5 * dt * k1) + c
-    k3 = M @ (x + 0.5 * dt * k2) + c
-    k4 = M @ (x + dt * k3) + c
-    return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    f64 = np.ascontiguousarray
+    return kernels.rk4_linear(f64(M, dtype=float), f64(c, dtype=float), f64(x, dtype=float),
+                              float(dt))

@@ -19,10 +19,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from flightfaux import kernels, riccati
 from flightfaux.control.gains import RiccatiLaw
 from flightfaux.riccati import RiccatiError
-from flightfaux.control.policy import Observation, Policy, rk4_linear
+from flightfaux.control.policy import Observation, Policy
 from flightfaux.models.base import PseudoLinearModel
+
+
+def _f64(M) -> np.ndarray:
+    return np.ascontiguousarray(M, dtype=float)
 
 
 class Tracking(Policy):
@@ -56,35 +61,49 @@ class Tracking(Policy):
         self.K = self._Kr = self._Kd = None
         self._step = 0
 
-    def _steady_g(self, M, r, PD1d):
-        return -np.linalg.solve(M, self.W @ r - PD1d)
-
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, x = self.model, obs.t, obs.x
         law = self.laws[0]
-        r = np.zeros(self.W.shape[1]) if obs.r is None else obs.r
-        d = np.zeros(m.p) if obs.d is None else obs.d
+        r = np.zeros(self.W.shape[1]) if obs.r is None else np.asarray(obs.r, dtype=float)
+        d = np.zeros(m.p) if obs.d is None else np.asarray(obs.d, dtype=float)
         step, self._step = self._step, self._step + 1
         if self.kind == "sdre" and self.K is not None and step % self.update_every:
             return self.K @ x + self._Kr @ r + self._Kd @ d
-        A, B = m.A(x, t), m.B(x, t)
-        P = law(A, B, t)
-        R2inv_Bt = np.linalg.solve(law.R2, B.T)
-        K = -R2inv_Bt @ P  # (5.59), sharing R2^-1 B^T with Kr, Kd and the g-term
-        M = A.T - P @ B @ R2inv_Bt  # A^T - P S
-        D1 = m.D1(x, t)
+        A, B, D1 = _f64(m.A(x, t)), _f64(m.B(x, t)), _f64(m.D1(x, t))
+        x = _f64(x)
         if self.kind == "sdre":
-            Minv = np.linalg.inv(M)
-            self.K, self._Kr, self._Kd = K, -R2inv_Bt @ Minv @ self.W, R2inv_Bt @ Minv @ P @ D1
-            return K @ x + self._Kr @ r + self._Kd @ d
-        if self.g is None:
-            self.g = self._steady_g(M, r, P @ D1 @ d)
-        g = self.g
-        self.g = rk4_linear(M, self.W @ r - P @ D1 @ d, g, self.dt)
-        if not np.all(np.isfinite(self.g)):
+            if law.P is not None:  # Newton from the last P, gains and u in one compiled call
+                u, P, K, Kr, Kd, ok = kernels.sdre_tracking_step(
+                    A, B, D1, self.W, law.R1, law.R2inv, law.P, x, r, d, riccati.NEWTON_TOL,
+                    riccati.NEWTON_MAX_ITER)
+                if ok:
+                    self.take_gains(P, K, Kr, Kd)
+                    return u
+            P = law(A, B, t)  # from scratch (first step, or Newton could not vouch for P)
+            self.K, self._Kr, self._Kd = kernels.sdre_tracking_gains(A, B, D1, P, law.R2inv, self.W)
+            return self.K @ x + self._Kr @ r + self._Kd @ d
+        u, P_next, g_next, K, finite = kernels.fpre_tracking_step(
+            A, B, D1, self.W, law.R1, law.R2inv, law.initial(A, B), self.g_or_zero, self.g is None,
+            x, r, d, self.dt, riccati.RK4_STABLE_STEP)
+        self.advance(P_next, g_next, K, t, finite)
+        return u
+
+    def take_gains(self, P, K, Kr, Kd) -> None:
+        """Take a certified SDRE solution P and its gains (this policy's, or a compiled caller's)."""
+        self.laws[0].accept(P)
+        self.K, self._Kr, self._Kd = K, Kr, Kd
+
+    def advance(self, P_next, g_next, K, t: float, finite: bool) -> None:
+        """Take the next P and g of an FPRE step (this policy's, or a compiled caller's) and
+        its K; ``finite`` says both are finite, as the kernel checked."""
+        self.laws[0].advance(P_next, None if not finite else True)  # raises if P escaped
+        if not finite:
             raise RiccatiError(f"g-equation solution is no longer finite at t = {t:g}")
-        self.K = K
-        return K @ x + R2inv_Bt @ g
+        self.g, self.K = g_next, K
+
+    @property
+    def g_or_zero(self) -> np.ndarray:
+        return np.zeros(self.W.shape[0]) if self.g is None else self.g
 
     def diagnostics(self) -> dict[str, float]:
         out = super().diagnostics()

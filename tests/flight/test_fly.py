@@ -131,8 +131,9 @@ def test_ctrl_c_leaves_complete_readable_files(tmp_path):
     import signal
     import time
 
+    # An hour of flight: far longer than the wait for the first blocks, however fast the loop.
     proc = subprocess.Popen([sys.executable, "-m", "flightfaux", "fly", "coordinated-turn",
-                             "--no-figures", "--out", str(tmp_path)],
+                             "--duration", "3600", "--no-figures", "--out", str(tmp_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     csv_path = tmp_path / "telemetry.csv"
     deadline = time.monotonic() + 60
