@@ -13,12 +13,17 @@ Sweep IDs and their points (one task each):
 
 Every task is a module-level function of one dict of plain values, so the same
 tasks run in a ``ProcessPoolExecutor`` (JSBSim holds the GIL, so processes rather
-than threads) and on ``dask.distributed`` workers.  Rows reach DIR/sweep.csv as
-points finish, one flushed line each, so an interrupted sweep loses only the
-points in flight; a rerun into the same DIR skips the points already there
-(matched on the inputs, which include the horizon) and in the end rewrites the
-file in grid order.  A task that raises is a row with converged = false and
-the exception as its failure.
+than threads) and on ``dask.distributed`` workers.  The domains of attraction (6.10,
+6.11) also have a batched task, which runs a chunk of points as one simulation of
+stacked arrays (``simulate`` with x0 of shape (B, n)); the executor then gets about
+CHUNKS_PER_WORKER chunks per worker instead of one task per point, and a point's row
+is the same to the bit in any chunk.  Rows reach DIR/sweep.csv as points (or chunks)
+finish, one flushed line each, so an interrupted sweep loses only the points in
+flight; a rerun into the same DIR skips the points already there (matched on the
+inputs, which include the horizon) and in the end rewrites the file in grid order.
+A task that raises is a row with converged = false and the exception as its
+failure; a batched task that raises is rerun point by point, so that only the
+points that fail do.
 """
 
 from __future__ import annotations
@@ -53,6 +58,9 @@ DEFAULT_GRID = {"6.10": 21, "6.11": 11, "rtac-map": 8, "monte-carlo": 20}
 DEFAULT_SCENARIO = "coordinated-turn-turbulent"
 DEFAULT_DURATION_S = 60.0
 SCHEDULER_TIMEOUT_S = 10.0
+#: Chunks of a batched sweep per worker: two keep both workers busy to the end (the chunks
+#: are equal) while each batch stays large, which is where batching pays.
+CHUNKS_PER_WORKER = 2
 FLIGHT_METRICS = ("altitude_error_max_m", "altitude_error_rms_m", "sideslip_max_deg",
                   "bank_error_rms_deg", "turn_radius_m", "saturation_fraction", "completed")
 #: pareto-ID -> (Riccati law, feedback, default horizon in steps), as the examples run them.
@@ -69,7 +77,8 @@ class Sweep:
 
     ``task(point)`` returns the metrics and ``converged`` (and ``failure``, text or
     None); ``figure(rows)`` draws the finished rows.  ``inputs`` are the point's keys
-    and the first CSV columns; ``metrics`` follow ``converged``.
+    and the first CSV columns; ``metrics`` follow ``converged``.  ``batch(points)``,
+    where given, returns what ``task`` would for each point, computed together.
     """
 
     id: str
@@ -79,6 +88,7 @@ class Sweep:
     inputs: tuple[str, ...]
     metrics: tuple[str, ...]
     figure: Callable[[list[dict]], object]
+    batch: Callable[[list[dict]], list[dict]] | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -95,20 +105,49 @@ def _judged(v: dict, tol: float) -> dict:
             "Jc": v["Jc"], "failure": failure}
 
 
+def _shared(points: list[dict], key: str):
+    values = {p[key] for p in points}
+    if len(values) != 1:
+        raise ValueError(f"a batch of points must share its {key}, got {sorted(values)}")
+    return values.pop()
+
+
+def _vdp_doa_row(tr) -> dict:
+    return _judged(tracking_variant(tr, np.eye(2), ch6.VDP_DOA_Z_TOL), ch6.VDP_DOA_Z_TOL)
+
+
 def vdp_doa_point(p: dict) -> dict:
     """Example 6.10 from x0 = (x1_0, x2_0): ``ch6_tracking.vdp_doa_run``; converged: max |z| over
     the last 10 % below VDP_DOA_Z_TOL (as ``ch6_tracking.domain_of_attraction``)."""
-    tr = ch6.vdp_doa_run([p["x1_0"], p["x2_0"]], p["steps"])
-    return _judged(tracking_variant(tr, np.eye(2), ch6.VDP_DOA_Z_TOL), ch6.VDP_DOA_Z_TOL)
+    return _vdp_doa_row(ch6.vdp_doa_run([p["x1_0"], p["x2_0"]], p["steps"]))
+
+
+def vdp_doa_points(points: list[dict]) -> list[dict]:
+    """``vdp_doa_point`` of each point, the points run as one batch (``ch6_tracking.batch_runs``)."""
+    runs = ch6.batch_runs(ch6.vdp_doa_run, [[p["x1_0"], p["x2_0"]] for p in points],
+                          _shared(points, "steps"))
+    return [_vdp_doa_row(tr) for tr in runs]
+
+
+def _ball_beam_doa_row(tr) -> dict:
+    err = tr.final_state_norm()
+    return _judged(variant(tr, np.eye(4), converged=err < ch6.BB_DOA_X_TOL, final_error=err),
+                   ch6.BB_DOA_X_TOL)
 
 
 def ball_beam_doa_point(p: dict) -> dict:
     """Example 6.11 from x0 = (x1_0_m, x2_0_mps, 0, 0): ``ch6_tracking.ball_beam_doa_run``;
     converged: ||x_N|| < BB_DOA_X_TOL (as ``ch6_tracking.domain_of_attraction``)."""
-    tr = ch6.ball_beam_doa_run([p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0], p["feedback"], p["steps"])
-    err = tr.final_state_norm()
-    return _judged(variant(tr, np.eye(4), converged=err < ch6.BB_DOA_X_TOL, final_error=err),
-                   ch6.BB_DOA_X_TOL)
+    return _ball_beam_doa_row(ch6.ball_beam_doa_run([p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0],
+                                                    p["feedback"], p["steps"]))
+
+
+def ball_beam_doa_points(points: list[dict]) -> list[dict]:
+    """``ball_beam_doa_point`` of each point, the points run as one batch."""
+    runs = ch6.batch_runs(ch6.ball_beam_doa_run,
+                          [[p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0] for p in points],
+                          _shared(points, "feedback"), _shared(points, "steps"))
+    return [_ball_beam_doa_row(tr) for tr in runs]
 
 
 def rtac_map_point(p: dict) -> dict:
@@ -154,6 +193,17 @@ def run_point(task: Callable[[dict], dict], point: dict) -> dict:
     return {**point, **out}
 
 
+def run_chunk(batch: Callable[[list[dict]], list[dict]], task: Callable[[dict], dict],
+              points: list[dict]) -> list[dict]:
+    """The rows of ``points`` from ``batch(points)``; if that raises, ``run_point`` of each point,
+    so that a failing point is a failed row of its own and the rest of its chunk is kept."""
+    try:
+        outs = batch(points)
+    except Exception:  # noqa: BLE001 - which point failed is found by running them one by one
+        return [run_point(task, p) for p in points]
+    return [{**p, **out} for p, out in zip(points, outs, strict=True)]
+
+
 # ---- the sweeps -------------------------------------------------------------------
 
 def _grid_points(names: tuple[str, str], a: np.ndarray, b: np.ndarray, **fixed) -> tuple[dict, ...]:
@@ -197,7 +247,8 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
                      ("x1_0", "x2_0", "steps"), ("final_error", "Js", "Jc"),
                      lambda rows: plots.outcome_grid(
                          _column(rows, "x1_0"), _column(rows, "x2_0"), _ok(rows),
-                         f"Example 6.10: domain of attraction, {n} x {n}", "q", "qdot_per_s"))
+                         f"Example 6.10: domain of attraction, {n} x {n}", "q", "qdot_per_s"),
+                     batch=vdp_doa_points)
     if sweep_id == "6.11":
         if feedback not in ("full-state", "output"):
             raise ValueError(f"6.11 feedback must be 'full-state' or 'output', got {feedback!r}")
@@ -209,7 +260,8 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
                      lambda rows: plots.outcome_grid(
                          _column(rows, "x1_0_m"), _column(rows, "x2_0_mps"), _ok(rows),
                          f"Example 6.11: domain of attraction, {feedback} feedback",
-                         "x1,0 (m)", "x2,0 (m/s)"))
+                         "x1,0 (m)", "x2,0 (m/s)"),
+                     batch=ball_beam_doa_points)
     if sweep_id == "rtac-map":
         # Amplitude outer, frequency inner, as rtac_amplitude_frequency_map's [i, j].
         pts = tuple({"amplitude_m": float(a), "omega_rad_per_sample": float(w),
@@ -355,37 +407,52 @@ def _dask_client(stack: ExitStack, workers: int, scheduler: str | None, timeout_
         raise ValueError(f"cannot reach the Dask scheduler at {scheduler}: {reason}") from None
 
 
-def _finished(task, points: list[dict], executor: str, workers: int, scheduler: str | None,
-              timeout_s: float) -> Iterator[dict]:
-    """The row of each point as it finishes, on the chosen executor."""
+def chunks(points: list[dict], workers: int, size: int | None = None) -> list[list[dict]]:
+    """``points`` in grid order cut into chunks of ``size`` (default: CHUNKS_PER_WORKER per worker)."""
+    size = size or max(1, math.ceil(len(points) / (CHUNKS_PER_WORKER * workers)))
+    return [points[i:i + size] for i in range(0, len(points), size)]
+
+
+def _finished(sweep: Sweep, points: list[dict], executor: str, workers: int,
+              scheduler: str | None, timeout_s: float, chunk_points: int | None) -> Iterator[dict]:
+    """The row of each point as it (or its chunk, for a batched sweep) finishes."""
+    if sweep.batch is None:
+        jobs = [(run_point, sweep.task, p) for p in points]
+    else:
+        jobs = [(run_chunk, sweep.batch, sweep.task, c)
+                for c in chunks(points, workers, chunk_points)]
     with ExitStack() as stack:
         if executor == "local":
             pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
-            for f in as_completed([pool.submit(run_point, task, p) for p in points]):
-                yield f.result()
+            futures = as_completed([pool.submit(*job) for job in jobs])
         else:
             from distributed import as_completed as dask_completed
 
             client = _dask_client(stack, workers, scheduler, timeout_s)
-            # pure=False: each point is computed even if two happen to hash alike.
-            for f in dask_completed([client.submit(run_point, task, p, pure=False)
-                                     for p in points]):
-                yield f.result()
+            # pure=False: each job is computed even if two happen to hash alike.
+            futures = dask_completed([client.submit(*job, pure=False) for job in jobs])
+        for f in futures:
+            out = f.result()
+            yield from (out if sweep.batch is not None else [out])
 
 
 def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: int | None = None,
         scheduler: str | None = None, scheduler_timeout_s: float = SCHEDULER_TIMEOUT_S,
-        on_row: Callable[[dict, int, int], None] | None = None) -> dict:
+        on_row: Callable[[dict, int, int], None] | None = None,
+        chunk_points: int | None = None) -> dict:
     """Run the points of ``sweep`` not yet in out_dir/sweep.csv; write the CSV, figure and summary.
 
     Returns {"rows" (grid order, parsed from the CSV), "computed", "skipped", "summary",
     "csv", "figure"}.  ``on_row(row, done, total)`` is called as each point finishes.
+    ``chunk_points`` sets the points per batch of a batched sweep (default: see :func:`chunks`).
     """
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     workers = (os.cpu_count() or 1) if workers is None else workers
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if chunk_points is not None and (not isinstance(chunk_points, int) or chunk_points < 1):
+        raise ValueError(f"chunk_points must be an integer >= 1, got {chunk_points!r}")
     if scheduler is not None:
         if executor != "dask":
             raise ValueError("a scheduler address needs the dask executor")
@@ -404,8 +471,8 @@ def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: 
         f.write(_line(list(sweep.columns)) + "".join(_line(c) for c in done.values()))
     if todo:
         with path.open("a", newline="") as f:
-            for n_done, row in enumerate(_finished(sweep.task, todo, executor, workers,
-                                                   scheduler, scheduler_timeout_s), 1):
+            for n_done, row in enumerate(_finished(sweep, todo, executor, workers, scheduler,
+                                                   scheduler_timeout_s, chunk_points), 1):
                 cells = [_cell(row.get(c)) for c in sweep.columns]
                 done[tuple(cells[:k])] = cells
                 f.write(_line(cells))

@@ -1,9 +1,11 @@
 """Sweeps: local processes and Dask give the same rows, a sweep resumes, failures become rows.
 
 The per-point tasks are checked against the examples' own loops
-(``domain_of_attraction``, ``pareto_sweep``, ``rtac_amplitude_frequency_map``),
-which are independent code paths over the same models.  Horizons are shortened
-to keep the file fast; a horizon is chosen where the grid has both outcomes.
+(``domain_of_attraction``, ``pareto_sweep``, ``rtac_amplitude_frequency_map``).
+The domains of attraction run batches (chunks of points in one simulation) in the
+sweep and the whole grid as one batch in the example, so these comparisons also
+check that a point's row does not depend on the batch it was in.  Horizons are
+shortened to keep the file fast; a horizon is chosen where the grid has both outcomes.
 """
 
 import argparse
@@ -74,6 +76,7 @@ def test_ball_beam_points_match_domain_of_attraction():
         sweep = sweeps.build("6.11", 2, steps=200, feedback=feedback)
         X1, X2, ok, metrics = ch6.domain_of_attraction("6.11", 2, feedback=feedback, steps=200)
         rows = [sweeps.run_point(sweep.task, p) for p in sweep.points]
+        assert sweeps.run_chunk(sweep.batch, sweep.task, list(sweep.points)) == rows
         assert [(r["x1_0_m"], r["x2_0_mps"]) for r in rows] == list(zip(X1.ravel(), X2.ravel(), strict=True))
         assert [r["converged"] for r in rows] == list(ok.ravel())
         assert [r["final_error"] for r in rows] == list(metrics["final_error"].ravel())
@@ -178,17 +181,44 @@ def test_a_finer_grid_reuses_shared_points_and_a_coarser_one_is_refused(tmp_path
     assert _csv(finer["csv"]) == _csv(fresh["csv"])  # a refused rerun leaves the file as it was
 
 
+def test_a_points_row_does_not_depend_on_its_chunk(tmp_path):
+    sweep = sweeps.build("6.10", 3, steps=100)  # short: the arithmetic, not the outcome, is compared
+    csvs = [_csv(sweeps.run(sweep, tmp_path / str(size), workers=2, chunk_points=size)["csv"])
+            for size in (1, 4, 9)]  # nine batches of one, chunks of 4, 4 and 1, one of nine
+    assert csvs[0] == csvs[1] == csvs[2]
+    # A batch's rows are those of the task run point by point, to the bit.
+    assert sweeps.run_chunk(sweep.batch, sweep.task, list(sweep.points)) == \
+        [sweeps.run_point(sweep.task, p) for p in sweep.points]
+
+
 def flaky(point):
     """A task failing on one point: 1 / (x - 2)."""
     return {"converged": True, "inverse": 1.0 / (point["x"] - 2), "failure": None}
 
 
+def flaky_batch(points):
+    """``flaky`` of a chunk of points at once: the chunk holding x = 2 raises as a whole."""
+    return [flaky(p) for p in points]
+
+
+def _flaky_sweep(batch=None):
+    return sweeps.Sweep("flaky", "a task that fails at x = 2", flaky,
+                        tuple({"x": x} for x in range(4)), ("x",), ("inverse",),
+                        lambda rows: plots.outcome_grid(
+                            [r["x"] for r in rows], [0] * len(rows),
+                            [r["converged"] for r in rows], "flaky", "x", "-"), batch=batch)
+
+
+def test_a_batch_that_raises_is_rerun_point_by_point(tmp_path):
+    # Chunks {0, 1} and {2, 3}: x = 3 shares the failing chunk and keeps its own row.
+    batched = sweeps.run(_flaky_sweep(flaky_batch), tmp_path / "b", workers=2, chunk_points=2)
+    single = sweeps.run(_flaky_sweep(), tmp_path / "s", workers=2)
+    assert _csv(batched["csv"]) == _csv(single["csv"])
+    assert [r["converged"] for r in batched["rows"]] == [True, True, False, True]
+
+
 def test_a_task_that_raises_becomes_a_failed_row(tmp_path, scheduler):
-    sweep = sweeps.Sweep("flaky", "a task that fails at x = 2", flaky,
-                         tuple({"x": x} for x in range(4)), ("x",), ("inverse",),
-                         lambda rows: plots.outcome_grid(
-                             [r["x"] for r in rows], [0] * len(rows),
-                             [r["converged"] for r in rows], "flaky", "x", "-"))
+    sweep = _flaky_sweep()
     local = sweeps.run(sweep, tmp_path / "l", workers=2)
     dask = sweeps.run(sweep, tmp_path / "d", executor="dask", scheduler=scheduler)
     assert _csv(local["csv"]) == _csv(dask["csv"])

@@ -17,6 +17,7 @@ from flightfaux.control.gains import RiccatiLaw
 from flightfaux.control.observer import directly_measured, modified_estimate
 from flightfaux.control.policy import Observation, Policy, estimator_gain, regulator_gain
 from flightfaux.models.base import PseudoLinearModel
+from flightfaux.stacked import matvec
 
 
 @dataclass(frozen=True)
@@ -73,10 +74,14 @@ def augmented_output(model: PseudoLinearModel, im: InternalModel, x, extra_measu
 
 
 def augmented(A, B, H, im: InternalModel):
-    """Aa = [[A, 0], [-Bim H, Aim]], Ba = [B; 0] of (3.39)."""
-    n, nim = A.shape[0], im.n
-    Aa = np.block([[A, np.zeros((n, nim))], [-im.Bim @ H, im.Aim]])
-    Ba = np.vstack([B, np.zeros((nim, B.shape[1]))])
+    """Aa = [[A, 0], [-Bim H, Aim]], Ba = [B; 0] of (3.39); stacks of A or B give stacks."""
+    n, na = A.shape[-1], A.shape[-1] + im.n
+    Aa = np.zeros(A.shape[:-2] + (na, na))
+    Aa[..., :n, :n] = A
+    Aa[..., n:, :n] = -im.Bim @ H
+    Aa[..., n:, n:] = im.Aim
+    Ba = np.zeros(B.shape[:-2] + (na, B.shape[-1]))
+    Ba[..., :n, :] = B
     return Aa, Ba
 
 
@@ -89,6 +94,9 @@ class InternalModelControl(Policy):
     output y_a = [y; Cim x_im] (3.70)-(3.71), u_k = Ka xhat_a,k, where y is the
     part of the measurement beyond yr given by ``model.C`` (``None`` when yr is the
     only measurement).  The SDC is evaluated at the (modified) estimate.
+
+    A batch of B points: ``xhat0`` of shape (B, n + nim) and laws started from
+    stacks P0 of shape (B, na, na); observations then carry (B, ...) arrays.
     """
 
     def __init__(self, model: PseudoLinearModel, im: InternalModel, law: RiccatiLaw,
@@ -108,8 +116,14 @@ class InternalModelControl(Policy):
 
     def reset(self) -> None:
         super().reset()
-        self.xim = np.zeros(self.im.n)
+        self.xim = np.zeros(self.xhat0.shape[:-1] + (self.im.n,))  # a batch as xhat0's
         self.xhat = self.xhat0.copy()
+
+    def select(self, keep) -> None:
+        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
+        for law in self.laws:
+            law.P = law.P[keep]
+        self.xim, self.xhat = self.xim[keep], self.xhat[keep]
 
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, im = self.model, obs.t, self.im
@@ -119,20 +133,22 @@ class InternalModelControl(Policy):
             x = obs.x
             Aa, Ba = augmented(m.A(x, t), m.B(x, t), m.H, im)
             Ka, _ = regulator_gain(self.laws[0], Aa, Ba, t)
-            u = Ka @ np.concatenate([x, self.xim])
-            self.xim = im.Aim @ self.xim + im.Bim @ (r - m.H @ x)
+            u = matvec(Ka, np.concatenate([x, self.xim], axis=-1))
+            self.xim = matvec(im.Aim, self.xim) + matvec(im.Bim, r - matvec(m.H, x))
             return u
         # obs.y = [yr, y...] as (3.66); z uses the measured yr.
-        yr, y = obs.y[:1], obs.y[1:]
-        ya = np.concatenate([y if self.extra_measurement else [], im.Cim @ self.xim])
+        yr, y = obs.y[..., :1], obs.y[..., 1:]
+        yim = matvec(im.Cim, self.xim)
+        ya = np.concatenate([y, yim], axis=-1) if self.extra_measurement else yim
         xhat = self.xhat
-        Cmeas = m.H if not self.extra_measurement else np.vstack([m.H, m.C(xhat[:n])])
-        xbar = modified_estimate(xhat[:n], obs.y, directly_measured(Cmeas))
+        Cmeas = m.H if not self.extra_measurement else np.vstack([m.H, m.C(xhat[..., :n])])
+        xbar = modified_estimate(xhat[..., :n], obs.y, directly_measured(Cmeas))
         Aa, Ba = augmented(m.A(xbar, t), m.B(xbar, t), m.H, im)
         Ca = augmented_output(m, im, xbar, self.extra_measurement)
         Ka, _ = regulator_gain(self.laws[0], Aa, Ba, t)
         Fa, _ = estimator_gain(self.laws[1], Aa, Ca, t)
-        u = Ka @ xhat
-        self.xhat = (Aa + Ba @ Ka - Fa @ Ca) @ xhat + Fa @ ya
-        self.xim = im.Aim @ self.xim + im.Bim @ (r - yr)
+        u = matvec(Ka, xhat)
+        # (Aa + Ba Ka - Fa Ca) xhat + Fa ya, with u = Ka xhat reused
+        self.xhat = matvec(Aa, xhat) + matvec(Ba, u) + matvec(Fa, ya - matvec(Ca, xhat))
+        self.xim = matvec(im.Aim, self.xim) + matvec(im.Bim, r - yr)
         return u

@@ -14,6 +14,7 @@ from flightfaux.control.gains import RiccatiLaw
 from flightfaux.control.policy import (Observation, Policy, estimator_gain, regulator_gain,
                                        rk4_linear)
 from flightfaux.models.base import PseudoLinearModel
+from flightfaux.stacked import matvec
 
 
 def directly_measured(C: np.ndarray) -> list[tuple[int, int]]:
@@ -27,9 +28,10 @@ def directly_measured(C: np.ndarray) -> list[tuple[int, int]]:
 
 
 def modified_estimate(xhat: np.ndarray, y: np.ndarray, pairs) -> np.ndarray:
+    """xhat with the states of ``pairs`` (from :func:`directly_measured`) replaced by y's readings."""
     xbar = xhat.copy()
     for i, j in pairs:
-        xbar[j] = y[i]
+        xbar[..., j] = y[..., i]
     return xbar
 
 
@@ -38,7 +40,8 @@ class ObserverCompensator(Policy):
 
     Continuous model: xhat' = A xhat + B u + F (y - C xhat) integrated over ``dt``
     with the step's matrices frozen (5.14).  Discrete model:
-    xhat_{k+1} = (A + B K - F C) xhat + F y (5.43).
+    xhat_{k+1} = (A + B K - F C) xhat + F y (5.43).  A discrete batch of B points:
+    ``xhat0`` of shape (B, n) and laws started from stacks P0 of shape (B, n, n).
     """
 
     def __init__(self, model: PseudoLinearModel, law: RiccatiLaw, estimator: RiccatiLaw,
@@ -58,6 +61,12 @@ class ObserverCompensator(Policy):
         super().reset()
         self.xhat = self.xhat0.copy()
 
+    def select(self, keep) -> None:
+        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
+        for law in self.laws:
+            law.P = law.P[keep]
+        self.xhat = self.xhat[keep]
+
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, xhat, y = self.model, obs.t, self.xhat, obs.y
         C = m.C(xhat)
@@ -65,9 +74,9 @@ class ObserverCompensator(Policy):
         A, B, C = m.A(xbar, t), m.B(xbar, t), m.C(xbar)
         K, _ = regulator_gain(self.laws[0], A, B, t)
         F, _ = estimator_gain(self.laws[1], A, C, t)
-        u = K @ xhat
+        u = matvec(K, xhat)
         if m.is_discrete:
-            self.xhat = (A + B @ K - F @ C) @ xhat + F @ y
+            self.xhat = matvec(A + B @ K - F @ C, xhat) + matvec(F, y)
         else:
             self.xhat = rk4_linear(A - F @ C, B @ u + F @ y, xhat, self.dt)
         return u

@@ -7,13 +7,15 @@ import numpy as np
 from flightfaux.control.gains import RiccatiLaw
 from flightfaux.control.policy import Observation, Policy, regulator_gain
 from flightfaux.models.base import PseudoLinearModel
+from flightfaux.stacked import matvec
 
 
 class StateFeedback(Policy):
     """u = K(x) x with K from ``law`` at the pseudo-linear A(x, t), B(x, t) of ``model``.
 
     The model's time base decides the gain formula: a continuous model gives
-    (2.4)/(5.10), an Euler-discretised one (5.23)/(6.2).
+    (2.4)/(5.10), an Euler-discretised one (5.23)/(6.2).  A batch of B points: x of
+    shape (B, n) and a law started from a stack P0 of shape (B, n, n).
     """
 
     def __init__(self, model: PseudoLinearModel, law: RiccatiLaw):
@@ -23,7 +25,11 @@ class StateFeedback(Policy):
         self.model = model
         self.laws = (law,)
 
+    def select(self, keep) -> None:
+        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
+        self.laws[0].P = self.laws[0].P[keep]
+
     def __call__(self, obs: Observation) -> np.ndarray:
         x = obs.x
         K, _ = regulator_gain(self.laws[0], self.model.A(x, obs.t), self.model.B(x, obs.t), obs.t)
-        return K @ x
+        return matvec(K, x)

@@ -84,6 +84,7 @@ from flightfaux.examples.registry import ExampleOutput, example, tracking_varian
 from flightfaux.models import ball_beam, rtac, van_der_pol
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate
+from flightfaux.stacked import matvec
 
 #: Command following: max |z| over the last 10 % below this fraction of the command amplitude.
 Z_TOL_FRACTION = 0.05
@@ -113,26 +114,29 @@ def internal_model_run(plant: PseudoLinearModel, im: InternalModel, R1, R2, x0, 
     or yr alone when ``extra_measurement`` is False.  ``P0``/``Q0``: "are" starts
     the difference Riccati equations from the DARE (3.43)/(3.75) solutions Pa, Qa at
     Aa(x0), Ba(x0), Ca(x0), as the thesis does; "identity" from I.  ``command`` and
-    ``disturbance`` are functions of the sample k; xa,0 = 0.
+    ``disturbance`` are functions of the sample k; xa,0 = 0.  ``x0`` of shape (B, n)
+    runs a batch of B starts together (``simulate``) and gives a list of B runs.
     """
     if P0 not in ("are", "identity") or Q0 not in ("are", "identity"):
         raise ValueError(f"P0 and Q0 must be 'are' or 'identity', got {P0!r}, {Q0!r}")
     x0 = np.asarray(x0, dtype=float)
     na = plant.n + im.n
+    identity = np.zeros(x0.shape[:-1] + (na, na)) + np.eye(na)  # one I_na per point
     Aa, Ba = augmented(plant.A(x0), plant.B(x0), plant.H, im)
-    Pa0 = riccati.dare(Aa, Ba, R1, R2) if P0 == "are" else np.eye(na)
+    Pa0 = riccati.dare(Aa, Ba, R1, R2) if P0 == "are" else identity
     law = RiccatiLaw("fpre", R1, R2, discrete=True, P0=Pa0)
     estimator = None
     output_feedback = V1 is not None
     if output_feedback:
         Ca = augmented_output(plant, im, x0, extra_measurement)
-        Qa0 = riccati.dare(Aa.T, Ca.T, V1, V2) if Q0 == "are" else np.eye(na)
+        Qa0 = riccati.dare(Aa.mT, Ca.mT, V1, V2) if Q0 == "are" else identity
         estimator = RiccatiLaw("fpre", V1, V2, discrete=True, P0=Qa0)
-    policy = InternalModelControl(plant, im, law, estimator,
+    policy = InternalModelControl(plant, im, law, estimator, xhat0=np.zeros(x0.shape[:-1] + (na,)),
                                   extra_measurement=extra_measurement)
 
     def measure(x):  # y_meas = [yr; y] of (6.16)
-        return np.concatenate([plant.H @ x, plant.C(x) @ x]) if extra_measurement else plant.H @ x
+        yr = matvec(plant.H, x)
+        return np.concatenate([yr, matvec(plant.C(x), x)], axis=-1) if extra_measurement else yr
 
     Ts = plant.discrete_dt
     return simulate(plant, policy, x0, steps=steps, command=_per_sample(command, Ts),
@@ -446,8 +450,11 @@ BB_DOA_X_TOL = 0.05  # m, m/s, rad, rad/s: from starts up to 60 m, the decay is 
 BB_DOA_R1, BB_DOA_R2 = np.diag([1e2, 1e3, 1e3, 1e3]), 1e3
 
 
-def vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
-    """Example 6.10: output feedback (y = q), integrator internal model, r = d = 1 from k = 0."""
+def vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory | list[Trajectory]:
+    """Example 6.10: output feedback (y = q), integrator internal model, r = d = 1 from k = 0.
+
+    ``x0`` of shape (B, 2): a batch of B starts, one run each (see :func:`batch_runs`).
+    """
     plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
     R1 = 10.0 * np.eye(plant.n + 1)
     return internal_model_run(plant, integrator(), R1, 1.0, x0, steps=steps,
@@ -456,24 +463,41 @@ def vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory:
                               extra_measurement=False)
 
 
-def ball_beam_doa_run(x0, feedback: str, steps: int = BB_DOA_STEPS) -> Trajectory:
+def ball_beam_doa_run(x0, feedback: str, steps: int = BB_DOA_STEPS) -> Trajectory | list[Trajectory]:
     """Example 6.11: FPRE regulation (Section 6.1), full state or measuring [q, theta]
-    ("output") or q only ("position")."""
+    ("output") or q only ("position").  P0 (and Q0) are the DAREs at the controller's first
+    point: x0, or the first estimate.  ``x0`` of shape (B, 4): a batch of B starts."""
     x0 = np.asarray(x0, dtype=float)
     C = {"full-state": ball_beam.C, "output": ball_beam.C, "position": ball_beam.H}[feedback]
     plant = ball_beam.model(C=C).using("A1").euler(ball_beam.TS_S)
-    law = RiccatiLaw("fpre", BB_DOA_R1, BB_DOA_R2, discrete=True, P0="are")
+    # xa,0 keeps the measured components of x0 and zeros the others.
+    xhat0 = x0 if feedback == "full-state" else x0 * np.any(C != 0, axis=0)
+    A0, B0 = plant.A(xhat0), plant.B(xhat0)
+    P0 = riccati.dare(A0, B0, BB_DOA_R1, BB_DOA_R2)
+    law = RiccatiLaw("fpre", BB_DOA_R1, BB_DOA_R2, discrete=True, P0=P0)
     if feedback == "full-state":
         policy = StateFeedback(plant, law)
     else:
         V2 = 1e2 * np.eye(C.shape[0])
-        estimator = RiccatiLaw("fpre", np.eye(4), V2, discrete=True, P0="are")
-        # xa,0 keeps the measured components of x0 and zeros the others.
-        xhat0 = x0 * np.any(C != 0, axis=0)
+        Q0 = riccati.dare(A0.mT, plant.C(xhat0).mT, np.eye(4), V2)
+        estimator = RiccatiLaw("fpre", np.eye(4), V2, discrete=True, P0=Q0)
         policy = ObserverCompensator(plant, law, estimator, xhat0)
     # A ball beyond 1 km has left any domain of attraction: end such runs early.
     return simulate(plant, policy, x0, steps=steps, full_state=feedback == "full-state",
                     divergence=1e3)
+
+
+def batch_runs(run: Callable[..., list[Trajectory]], x0s, *args) -> list[Trajectory]:
+    """``run(x0s, *args)`` (``vdp_doa_run``, ``ball_beam_doa_run``) on a stack of starts as one batch.
+
+    A RiccatiError names no point of a batch, so then every start is run on its own
+    and only those that fail carry the failure; a point's run is the same either way.
+    """
+    x0s = np.asarray(x0s, dtype=float)
+    try:
+        return run(x0s, *args)
+    except riccati.RiccatiError:
+        return [run(x0, *args) for x0 in x0s]
 
 
 def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "output",
@@ -485,7 +509,8 @@ def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "outpu
     "6.11": ball and beam, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s, theta = thetadot = 0,
     ``feedback`` "full-state" or "output" (q and theta measured);
     converged = ||x_final|| < BB_DOA_X_TOL.
-    ``steps`` overrides the horizon (VDP_DOA_STEPS, BB_DOA_STEPS).
+    ``steps`` overrides the horizon (VDP_DOA_STEPS, BB_DOA_STEPS).  The starts run as one
+    batch (:func:`batch_runs`).
     Returns (X1, X2, converged, metrics) with metrics "final_error" (grid) and
     "paths" (the (x1, x2) path of each run, every 10th sample).
     """
@@ -501,18 +526,18 @@ def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "outpu
     X1, X2 = np.meshgrid(x1, x2)
     converged = np.zeros(X1.shape, dtype=bool)
     final_error = np.full(X1.shape, np.inf)
-    paths = []
-    for idx in np.ndindex(X1.shape):
-        if example_id == "6.10":
-            tr = vdp_doa_run([X1[idx], X2[idx]], steps or VDP_DOA_STEPS)
-            v = tracking_variant(tr, np.eye(2), VDP_DOA_Z_TOL)
-        else:
-            tr = ball_beam_doa_run([X1[idx], X2[idx], 0.0, 0.0], feedback,
-                                    steps or BB_DOA_STEPS)
-            v = variant(tr, np.eye(4), converged=tr.final_state_norm() < BB_DOA_X_TOL,
-                        final_error=tr.final_state_norm())
+    starts = np.column_stack([X1.ravel(), X2.ravel()])  # row by row, as np.ndindex
+    if example_id == "6.10":
+        runs = batch_runs(vdp_doa_run, starts, steps or VDP_DOA_STEPS)
+        judged = [tracking_variant(tr, np.eye(2), VDP_DOA_Z_TOL) for tr in runs]
+    else:
+        runs = batch_runs(ball_beam_doa_run, np.pad(starts, ((0, 0), (0, 2))), feedback,
+                          steps or BB_DOA_STEPS)
+        judged = [variant(tr, np.eye(4), converged=tr.final_state_norm() < BB_DOA_X_TOL,
+                          final_error=tr.final_state_norm()) for tr in runs]
+    for idx, v in zip(np.ndindex(X1.shape), judged, strict=True):
         converged[idx], final_error[idx] = v["converged"], v["final_error"]
-        paths.append(tr.x[::10, :2])
+    paths = [tr.x[::10, :2] for tr in runs]
     return X1, X2, converged, {"final_error": final_error, "paths": paths}
 
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 from flightfaux.models.base import PseudoLinearModel
+from flightfaux.stacked import vector
 
 TS_S = 0.001
 X0 = np.array([0.02, 0.1, 0.0, 0.0])
@@ -61,30 +62,30 @@ def model(*, M_kg: float = 0.1, J_kgm2: float = 1e-5, g_mps2: float = 9.8,
             raise ValueError(f"ball_beam: {key} must be positive, got {value}")
     M, J, g = M_kg, J_kgm2, g_mps2
 
+    # Written on the last axis, so that x of shape (B, 4) gives a batch of B (flightfaux.stacked).
     def f(x, u, d, t):
-        x1, x2, x3, x4 = x
-        return np.array([
-            x2,
-            -g * np.sin(x3) + x1 * x4 ** 2 + d[0],
-            x4,
-            (-2 * M * x1 * x2 * x4 - M * g * x1 * np.cos(x3) + u[0]) / (M * x1 ** 2 + J),
-        ])
+        x1, x2, x3, x4 = (x[..., i] for i in range(4))
+        return vector(x2, -g * np.sin(x3) + x1 * x4 ** 2 + d[..., 0], x4,
+                      (-2 * M * x1 * x2 * x4 - M * g * x1 * np.cos(x3) + u[..., 0])
+                      / (M * x1 ** 2 + J))
 
     def B(x, t=0.0):
-        return np.array([[0.0], [0.0], [0.0], [1.0 / (M * x[0] ** 2 + J)]])
+        B = np.zeros(np.shape(x)[:-1] + (4, 1))
+        B[..., 3, 0] = 1.0 / (M * x[..., 0] ** 2 + J)
+        return B
 
     def sdc(name):
         col2, col4 = _SDC_COLUMNS[name]
 
         def A(x, t=0.0):
-            x1, x2, x3, x4 = x
+            x1, x2, x3, x4 = (x[..., i] for i in range(4))
             inertia = M * x1 ** 2 + J
-            A = np.zeros((4, 4))
-            A[0, 1] = A[2, 3] = 1.0
-            A[1, 2] = -g * np.sinc(x3 / np.pi)
-            A[1, col2] = {0: x4 ** 2, 3: x1 * x4}[col2]
-            A[3, 0] = -M * g * np.cos(x3) / inertia
-            A[3, col4] += -2 * M * {0: x2 * x4, 1: x1 * x4, 3: x1 * x2}[col4] / inertia
+            A = np.zeros(np.shape(x)[:-1] + (4, 4))
+            A[..., 0, 1] = A[..., 2, 3] = 1.0
+            A[..., 1, 2] = -g * np.sinc(x3 / np.pi)
+            A[..., 1, col2] = {0: x4 ** 2, 3: x1 * x4}[col2]
+            A[..., 3, 0] = -M * g * np.cos(x3) / inertia
+            A[..., 3, col4] += -2 * M * {0: x2 * x4, 1: x1 * x4, 3: x1 * x2}[col4] / inertia
             return A
         return A
 

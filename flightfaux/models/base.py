@@ -18,6 +18,11 @@ Controllers never call a plant's equations directly; they see a
 The discrete-time examples of the thesis use the Euler discretisation (3.62)
 both as the controller's model and as the truth model; :meth:`PseudoLinearModel.euler`
 gives that view without a second copy of any plant.
+
+A plant whose f, SDCs and B(x) work on the last axis of x (the Van der Pol
+oscillator, the ball and beam) also takes a batch of states of shape (B, n):
+``A``, ``B``, ``rhs`` and ``step`` then return stacks, as :mod:`flightfaux.stacked`
+describes, and a batch of runs can share one simulation loop.
 """
 
 from __future__ import annotations
@@ -50,6 +55,12 @@ def numerical_jacobian(fun: Callable[[np.ndarray], np.ndarray], x: np.ndarray,
         e[i] = h
         J[:, i] = (np.asarray(fun(x + e)) - np.asarray(fun(x - e))) / (2 * h)
     return J
+
+
+def _columns(M, n: int, m: int) -> np.ndarray:
+    """M as n x m (a plant may return a flat vector for one column); a stack (..., n, m) as it is."""
+    M = np.asarray(M, dtype=float)
+    return M if M.ndim > 2 else M.reshape(n, m)
 
 
 @dataclass(frozen=True)
@@ -186,14 +197,12 @@ class PseudoLinearModel:
         return np.asarray(self.sdc[name or self.selected](np.asarray(x, dtype=float), t), dtype=float)
 
     def B_continuous(self, x, t: float = 0.0) -> np.ndarray:
-        return np.asarray(self.input_matrix(np.asarray(x, dtype=float), t),
-                          dtype=float).reshape(self.n, self.m)
+        return _columns(self.input_matrix(np.asarray(x, dtype=float), t), self.n, self.m)
 
     def D1_continuous(self, x, t: float = 0.0) -> np.ndarray:
         if self.disturbance_matrix is None:
             return np.zeros((self.n, self.p))
-        return np.asarray(self.disturbance_matrix(np.asarray(x, dtype=float), t),
-                          dtype=float).reshape(self.n, self.p)
+        return _columns(self.disturbance_matrix(np.asarray(x, dtype=float), t), self.n, self.p)
 
     # ---- the truth -----------------------------------------------------
     def rhs(self, x, u, d=None, t: float = 0.0) -> np.ndarray:

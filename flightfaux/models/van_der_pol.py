@@ -26,12 +26,22 @@ from __future__ import annotations
 import numpy as np
 
 from flightfaux.models.base import PseudoLinearModel
+from flightfaux.stacked import vector
 
 TS_S = 0.01
 X0 = np.array([3.0, 2.0])
 H = np.array([[1.0, 0.0]])
 C = np.array([[1.0, 0.0]])
 D1 = np.array([[1.0], [0.0]])
+
+
+def _companion(x, a21, a22) -> np.ndarray:
+    """[[0, 1], [a21, a22]] with the batch shape of x."""
+    A = np.zeros(np.shape(x)[:-1] + (2, 2))
+    A[..., 0, 1] = 1.0
+    A[..., 1, 0] = a21
+    A[..., 1, 1] = a22
+    return A
 
 
 def model(*, mu: float = 0.15, b: float = 1.0, C=C) -> PseudoLinearModel:
@@ -45,18 +55,19 @@ def model(*, mu: float = 0.15, b: float = 1.0, C=C) -> PseudoLinearModel:
         raise ValueError("van_der_pol: b must be non-zero (5.26), or u has no effect")
     B = np.array([[0.0], [b]])
 
+    # Written on the last axis, so that x of shape (B, 2) gives a batch of B (flightfaux.stacked).
     def f(x, u, d, t):
-        return np.array([x[1] + d[0],
-                         -x[0] + mu * (1.0 - x[0] ** 2) * x[1] + b * u[0]])
+        x1, x2 = x[..., 0], x[..., 1]
+        return vector(x2 + d[..., 0], -x1 + mu * (1.0 - x1 ** 2) * x2 + b * u[..., 0])
 
     def A1(x, t=0.0):
-        return np.array([[0.0, 1.0], [-1.0, mu * (1.0 - x[0] ** 2)]])
+        return _companion(x, -1.0, mu * (1.0 - x[..., 0] ** 2))
 
     def A2(x, t=0.0):
-        return np.array([[0.0, 1.0], [-(1.0 + mu * x[0] * x[1]), mu]])
+        return _companion(x, -(1.0 + mu * x[..., 0] * x[..., 1]), mu)
 
     def AJ(x, t=0.0):
-        return np.array([[0.0, 1.0], [-(1.0 + 2.0 * mu * x[0] * x[1]), mu * (1.0 - x[0] ** 2)]])
+        return _companion(x, -(1.0 + 2.0 * mu * x[..., 0] * x[..., 1]), mu * (1.0 - x[..., 0] ** 2))
 
     return PseudoLinearModel(
         name="van_der_pol", f=f, sdc={"A1": A1, "A2": A2, "AJ": AJ}, input_matrix=B,
