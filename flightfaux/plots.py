@@ -89,7 +89,8 @@ def pareto(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, log: bo
     ax.set_xlabel("Control cost Jc")
     ax.set_ylabel("State cost Js")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    if curves:  # a sweep in which no point converged has no curve to name
+        ax.legend(fontsize=8)
     ax.set_title(title)
     fig.tight_layout()
     return fig

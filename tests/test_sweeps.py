@@ -121,6 +121,19 @@ def test_monte_carlo_on_dask_gives_the_local_rows(monte_carlo, scheduler):
     assert _csv(local["csv"]) == _csv(dask["csv"])
 
 
+@pytest.mark.parametrize("sweep_id, kw", [
+    ("6.11", {"grid": 2, "steps": 40}),
+    ("rtac-map", {"grid": 2, "steps": 40}),
+    *[(p, {"grid": 2, "steps": 40}) for p in sweeps.PARETO],
+])
+def test_every_other_sweep_on_dask_gives_the_local_rows(sweep_id, kw, tmp_path, scheduler):
+    # Short horizons: the point is that the same tasks run on both executors, row for row.
+    local = sweeps.run_sweep(sweep_id, out_dir=tmp_path / "local", workers=2, **kw)
+    dask = sweeps.run_sweep(sweep_id, out_dir=tmp_path / "dask", executor="dask",
+                            scheduler=scheduler, **kw)
+    assert len(local["rows"]) >= 2 and _csv(local["csv"]) == _csv(dask["csv"])
+
+
 def test_monte_carlo_rows_and_percentiles(monte_carlo):
     local, _, _ = monte_carlo
     rows = local["rows"]
