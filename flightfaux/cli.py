@@ -55,6 +55,15 @@ def _example(args) -> int:
     return 0
 
 
+def _warn_first_compile() -> None:
+    from flightfaux import kernels
+    from flightfaux.autopilot import dual_loop
+
+    if not kernels.on_disk(dual_loop._sdre_step, dual_loop._fpre_step):
+        print("compiling flightfaux's kernels: the first run on this machine takes about a "
+              "minute longer", file=sys.stderr, flush=True)
+
+
 def _fly(args) -> int:
     from flightfaux import scenarios
 
@@ -76,6 +85,7 @@ def _fly(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
+    _warn_first_compile()
     with Progress("fly") as bar:
         summary = fly(scenario, out, sinks=sinks, progress=bar)
     if not args.no_figures:

@@ -12,11 +12,24 @@ them do.  Loops are written out because at these sizes they beat BLAS calls.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from numba import njit
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+
+def on_disk(*dispatchers) -> bool:
+    """Whether each compiled function has a cache index on disk (it then loads, not compiles).
+
+    Reads numba's cache layout, which is not public API: if that changes, say True (the
+    only use is to warn of a long first compile).
+    """
+    try:
+        return all(os.path.exists(d._cache._cache_file._index_path) for d in dispatchers)
+    except AttributeError:
+        return True
 
 
 @njit(**_JIT)

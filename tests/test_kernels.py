@@ -173,3 +173,14 @@ def test_sdre_tracking_gains_are_the_closed_forms(seed):
     assert np.allclose(K, -R2inv_Bt @ P, rtol=1e-10, atol=1e-12)
     assert np.allclose(Kr, -R2inv_Bt @ Minv @ W, rtol=1e-10, atol=1e-12)
     assert np.allclose(Kd, R2inv_Bt @ Minv @ P @ D1, rtol=1e-10, atol=1e-12)
+
+
+def test_on_disk_tells_a_compiled_function_from_one_still_to_compile(tmp_path, monkeypatch):
+    (tmp_path / "tiny_kernel.py").write_text(
+        "from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2.0 * x\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import tiny_kernel
+
+    assert not kernels.on_disk(tiny_kernel.twice)  # nothing compiled in this fresh folder yet
+    assert tiny_kernel.twice(1.5) == 3.0
+    assert kernels.on_disk(tiny_kernel.twice)
