@@ -170,6 +170,19 @@ def _sdre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, W_i, R1_i, R2inv_i, P_i, 
 
 
 @njit(cache=True, nogil=True)
+def _held_step(g_mps2, K_o, Kr_o, Kd_o, K_i, Kr_i, Kd_i, x_in, x_out, r_out, u_out_ref, u_in_ref,
+               airspeed_cmd_mps, alpha_rad, beta_rad, lo, hi):
+    """Both SDRE loops between gain updates: u = K x + Kr r + Kd d with the held gains (5.58).
+    Returns (controls, r_in, saturated)."""
+    du_o = kernels.matvec(K_o, x_out) + kernels.matvec(Kr_o, r_out) + kernels.matvec(Kd_o, u_out_ref)
+    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
+                                  alpha_rad, beta_rad)
+    du_i = kernels.matvec(K_i, x_in) + kernels.matvec(Kr_i, r_in) + kernels.matvec(Kd_i, d_in)
+    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
+    return controls, r_in, saturated
+
+
+@njit(cache=True, nogil=True)
 def _fpre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, g_o, W_i, R1_i, R2inv_i, P_i, g_i,
                g_steady, x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad,
                beta_rad, lo, hi, dt, stable_step):
@@ -192,12 +205,11 @@ def _fpre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, g_o, W_i, R1_i, R2inv_i, 
 class DualLoopAutopilot:
     """Outer and inner Tracking policies in cascade, run at every control step.
 
-    With gains at every step (and always for FPRE) a step runs as one compiled call
-    (:func:`_sdre_step`, :func:`_fpre_step`) built from the same kernels as
-    :class:`Tracking`, reading and writing the two policies' state.  The policies
-    themselves run the steps the compiled call does not cover: the first (the CAREs
-    from scratch), any step whose Newton solve cannot be certified, and the held
-    gains between updates when ``update_every`` > 1.
+    A step runs as one compiled call (:func:`_sdre_step`, :func:`_held_step` between
+    SDRE gain updates when ``update_every`` > 1, :func:`_fpre_step`) built from the same
+    kernels as :class:`Tracking`, reading and writing the two policies' state.  The
+    policies themselves run the steps the compiled calls do not cover: the first (the
+    CAREs from scratch) and any step whose Newton solve cannot be certified.
     """
 
     def __init__(self, kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
@@ -212,7 +224,8 @@ class DualLoopAutopilot:
         self.lo = params.controls_min
         self.hi = params.controls_max
         self._k_sdc = sdc.sdc_constants(params, rho_kgpm3)
-        self._compiled = kind == "fpre" or update_every == 1
+        self.update_every = update_every
+        self._compiled = True  # False: every step through the Tracking policies (tests compare)
 
     def reset(self) -> None:
         self.inner.reset()
@@ -228,6 +241,8 @@ class DualLoopAutopilot:
                 self.lo, self.hi)
         if self._compiled and lo.P is not None and li.P is not None:
             g = self.params.g_mps2
+            if self.kind == "sdre" and k % self.update_every and i.K is not None:
+                return _held_step(g, o.K, o.Kr, o.Kd, i.K, i.Kr, i.Kd, *args)
             if self.kind == "sdre":
                 ok, controls, r_in, saturated, outer, inner = _sdre_step(
                     self._k_sdc, g, o.W, lo.R1, lo.R2inv, lo.P, i.W, li.R1, li.R2inv, li.P, *args,

@@ -11,8 +11,8 @@ g = -(A^T - P S)^-1 (W r - P D1 d), which is exactly u = K x + Kr r + Kd d of
 (5.58)-(5.61).  FPRE integrates gdot = (A^T - P S) g + W r - P D1 d forward from
 g(0) (by default that same steady value at the first point, (7.58)-(7.59)).
 
-``update_every`` > 1 recomputes the SDRE gains K, Kr, Kd only every that many
-steps and holds them in between, as the thesis's 2 Hz gain update did.
+``update_every`` > 1 recomputes the SDRE gains K, Kr, Kd only at the steps k (``obs.k``)
+that are multiples of it and holds them in between, as the thesis's 2 Hz gain update did.
 """
 
 from __future__ import annotations
@@ -58,17 +58,15 @@ class Tracking(Policy):
     def reset(self) -> None:
         super().reset()
         self.g = None if isinstance(self.g0, str) else np.array(self.g0, dtype=float)
-        self.K = self._Kr = self._Kd = None
-        self._step = 0
+        self.K = self.Kr = self.Kd = None
 
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, x = self.model, obs.t, obs.x
         law = self.laws[0]
         r = np.zeros(self.W.shape[1]) if obs.r is None else np.asarray(obs.r, dtype=float)
         d = np.zeros(m.p) if obs.d is None else np.asarray(obs.d, dtype=float)
-        step, self._step = self._step, self._step + 1
-        if self.kind == "sdre" and self.K is not None and step % self.update_every:
-            return self.K @ x + self._Kr @ r + self._Kd @ d
+        if self.kind == "sdre" and self.K is not None and obs.k % self.update_every:
+            return self.K @ x + self.Kr @ r + self.Kd @ d
         A, B, D1 = _f64(m.A(x, t)), _f64(m.B(x, t)), _f64(m.D1(x, t))
         x = _f64(x)
         if self.kind == "sdre":
@@ -80,8 +78,8 @@ class Tracking(Policy):
                     self.take_gains(P, K, Kr, Kd)
                     return u
             P = law(A, B, t)  # from scratch (first step, or Newton could not vouch for P)
-            self.K, self._Kr, self._Kd = kernels.sdre_tracking_gains(A, B, D1, P, law.R2inv, self.W)
-            return self.K @ x + self._Kr @ r + self._Kd @ d
+            self.K, self.Kr, self.Kd = kernels.sdre_tracking_gains(A, B, D1, P, law.R2inv, self.W)
+            return self.K @ x + self.Kr @ r + self.Kd @ d
         u, P_next, g_next, K, finite = kernels.fpre_tracking_step(
             A, B, D1, self.W, law.R1, law.R2inv, law.initial(A, B), self.g_or_zero, self.g is None,
             x, r, d, self.dt, riccati.RK4_STABLE_STEP)
@@ -91,7 +89,7 @@ class Tracking(Policy):
     def take_gains(self, P, K, Kr, Kd) -> None:
         """Take a certified SDRE solution P and its gains (this policy's, or a compiled caller's)."""
         self.laws[0].accept(P)
-        self.K, self._Kr, self._Kd = K, Kr, Kd
+        self.K, self.Kr, self.Kd = K, Kr, Kd
 
     def advance(self, P_next, g_next, K, t: float, finite: bool) -> None:
         """Take the next P and g of an FPRE step (this policy's, or a compiled caller's) and

@@ -8,6 +8,7 @@ import pytest
 from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn
 from flightfaux.autopilot.dual_loop import DualLoopAutopilot
+from flightfaux.control.tracking import Tracking
 
 P = TacticalUAV()
 ALT_M = 1000.0
@@ -28,12 +29,27 @@ def states(steps: int):
                alpha, beta)
 
 
-@pytest.mark.parametrize("kind", ["sdre", "fpre"])
-def test_compiled_step_equals_the_policies(kind):
-    compiled = DualLoopAutopilot(kind, P, isa_density_kgpm3(ALT_M), DT)
-    policies = DualLoopAutopilot(kind, P, isa_density_kgpm3(ALT_M), DT)
+def counting_policy_calls(monkeypatch):
+    """Count Tracking.__call__ per policy: the steps that did not run compiled."""
+    calls: dict[int, int] = {}
+    call = Tracking.__call__
+
+    def counted(self, obs):
+        calls[id(self)] = calls.get(id(self), 0) + 1
+        return call(self, obs)
+
+    monkeypatch.setattr(Tracking, "__call__", counted)
+    return calls
+
+
+@pytest.mark.parametrize("kind, update_every", [("sdre", 1), ("fpre", 1), ("sdre", 4)])
+def test_compiled_step_equals_the_policies(kind, update_every, monkeypatch):
+    calls = counting_policy_calls(monkeypatch)
+    compiled = DualLoopAutopilot(kind, P, isa_density_kgpm3(ALT_M), DT, update_every=update_every)
+    policies = DualLoopAutopilot(kind, P, isa_density_kgpm3(ALT_M), DT, update_every=update_every)
     policies._compiled = False  # every step through Tracking.__call__
-    for args in states(40):
+    steps = 40
+    for args in states(steps):
         (ca, ra, sa), (cb, rb, sb) = compiled(*args), policies(*args)
         # The same compiled kernels on the same inputs; inlining may reorder a few roundings.
         np.testing.assert_allclose(ca, cb, rtol=1e-11, atol=1e-12)
@@ -46,7 +62,19 @@ def test_compiled_step_equals_the_policies(kind):
         assert a.laws[0].stats.solves == b.laws[0].stats.solves
         if kind == "fpre":
             np.testing.assert_allclose(a.g, b.g, rtol=1e-10, atol=1e-12)
-    # Only the first step (no P yet) went through the policies of the compiled autopilot.
-    assert compiled.inner._step == compiled.outer._step == 1 and policies.inner._step == 40
-    # The states moved: the gains were recomputed, not held.
-    assert compiled.inner.laws[0].stats.solves == (40 if kind == "sdre" else 1)
+        # Only the first step (no P yet) went through the compiled autopilot's policies.
+        assert calls[id(a)] == 1 and calls[id(b)] == steps
+    # The states moved: SDRE solved at every update step (k = 0, u, 2u, ...), FPRE once.
+    expected = -(-steps // update_every) if kind == "sdre" else 1
+    assert compiled.inner.laws[0].stats.solves == expected
+
+
+def test_gains_are_held_between_updates():
+    ap = DualLoopAutopilot("sdre", P, isa_density_kgpm3(ALT_M), DT, update_every=60)
+    seen = []
+    for args in states(121):
+        ap(*args)
+        seen.append(ap.inner.K.copy())
+    # 2 Hz at 120 Hz: new gains at k = 0, 60, 120 only, though the state moves every step.
+    changes = [k for k in range(1, 121) if not np.array_equal(seen[k], seen[k - 1])]
+    assert changes == [60, 120]
