@@ -132,16 +132,18 @@ def _care_hamiltonian(A, S, R1):
     return _from_stable_subspace(V, w.real < 0, n)
 
 
-NEWTON_TOL = 1e-12  # relative residual the warm-started Newton iterations aim for (<< CARE_TOL)
-NEWTON_MAX_ITER = 8  # quadratic convergence: from a nearby P, two or three suffice
+# Relative residual the warm-started Newton iterations stop at: a tenth of CARE_TOL.  At 120 Hz
+# one iteration reaches it at 70-90 % of the aircraft's steps, two always (1e-12 needs two at half).
+NEWTON_TOL = 1e-10
+NEWTON_MAX_ITER = 8  # quadratic convergence: from a nearby P, one or two suffice
 
 
 def care_from_guess(A, B, R1, R2inv, P_guess) -> np.ndarray | None:
     """The stabilising CARE solution by Newton-Kleinman iterations from P_guess, or None.
 
     The fast path for a sequence of nearby problems (SDRE gains at every step): the
-    previous step's P is a stabilising guess, and two or three Newton steps
-    (kernels.care_newton) reach a relative residual of 1e-12.  The answer is
+    previous step's P is a stabilising guess, and one or two Newton steps
+    (kernels.care_newton) reach a relative residual of NEWTON_TOL.  The answer is
     returned only when its residual is below CARE_TOL and Lyapunov's theorem
     certifies A - S P Hurwitz; otherwise None and the caller solves from scratch
     with :func:`care`.  Arguments as float64 arrays; ``R2inv`` is R2^-1.
