@@ -141,10 +141,10 @@ def _riccati_rhs_into(out, P, A, S, R1, PS):
 
 @njit(**_JIT)
 def riccati_rhs(P, A, S, R1):
-    """A^T P + P A - P S P + R1: the CARE's residual (2.10) and the FPRE's rate (2.46)."""
-    AtP = matmul(A.T.copy(), P)
-    PS = matmul(P, S)
-    return AtP + AtP.T - matmul(PS, P) + R1
+    """A^T P + P A - P S P + R1 for symmetric P, S: the FPRE's rate (2.46)."""
+    out = np.empty_like(P)
+    _riccati_rhs_into(out, P, A, S, R1, np.empty_like(P))
+    return out
 
 
 @njit(**_JIT)
@@ -258,18 +258,26 @@ def spectral_radius_bound(M):
 
 
 @njit(**_JIT)
-def fpre_rk4(P, A, S, R1, dt, stable_step):
-    """RK4 of the forward Riccati equation (2.46) over dt, A and S frozen, sub-stepped.
+def rk4_substeps(M, dt, stable_step):
+    """Substeps of dt for RK4 on the forward Riccati equation, M = A - S P or its transpose.
 
-    The linearisation has the eigenvalues lambda_i + lambda_j of A - S P, so dt is
-    split until 2 rho(A - S P) h <= ``stable_step`` (a bound of RK4's stability region).
+    The equation's linearisation has the eigenvalues lambda_i + lambda_j of A - S P, so dt
+    is split until 2 rho(M) h <= ``stable_step`` (a bound of RK4's stability region); the
+    bound of :func:`spectral_radius_bound` is the same for M and M^T.
+    """
+    rate = 2.0 * spectral_radius_bound(M)
+    if not math.isfinite(rate):
+        return 1
+    return max(1, int(math.ceil(rate * dt / stable_step)))
+
+
+@njit(**_JIT)
+def riccati_rk4(P, A, S, R1, dt, n_sub):
+    """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen.
+
     P and S are symmetric (the stages are kept so: P is symmetrised on entry).
     """
     n = P.shape[0]
-    rate = 2.0 * spectral_radius_bound(A - matmul(S, P))
-    n_sub = 1
-    if math.isfinite(rate):
-        n_sub = max(1, int(math.ceil(rate * dt / stable_step)))
     h = dt / n_sub
     P = 0.5 * (P + P.T)
     Y = np.empty((n, n))
@@ -300,6 +308,13 @@ def fpre_rk4(P, A, S, R1, dt, stable_step):
 
 
 @njit(**_JIT)
+def fpre_rk4(P, A, S, R1, dt, stable_step):
+    """RK4 of the forward Riccati equation (2.46) over dt, A and S frozen, sub-stepped
+    (:func:`rk4_substeps`)."""
+    return riccati_rk4(P, A, S, R1, dt, rk4_substeps(A - matmul(S, P), dt, stable_step))
+
+
+@njit(**_JIT)
 def rk4_linear(M, c, x, dt):
     """One RK4 step of xdot = M x + c with M, c frozen over dt."""
     k1 = matvec(M, x) + c
@@ -321,15 +336,20 @@ def tracking_terms(A, B, D1, P, R2inv, W, r, d):
 
 
 @njit(**_JIT)
-def sdre_tracking_gains(A, B, D1, P, R2inv, W):
-    """(K, Kr, Kd) of (5.59)-(5.61): Kr = -R2^-1 B^T M^-1 W, Kd = R2^-1 B^T M^-1 P D1, M = A^T - P S."""
-    S, R2inv_Bt = input_weight(B, R2inv)
+def _sdre_gains(A, S, R2inv_Bt, D1, P, W):
     M = A.T - matmul(P, S)
     # M^-1 [W, P D1] in one factorisation.
     Y, _ = solve(M, np.hstack((W, matmul(P, D1))))  # a singular M gives non-finite gains
     G = matmul(R2inv_Bt, Y)
     nw = W.shape[1]
     return -matmul(R2inv_Bt, P), -G[:, :nw].copy(), G[:, nw:].copy()
+
+
+@njit(**_JIT)
+def sdre_tracking_gains(A, B, D1, P, R2inv, W):
+    """(K, Kr, Kd) of (5.59)-(5.61): Kr = -R2^-1 B^T M^-1 W, Kd = R2^-1 B^T M^-1 P D1, M = A^T - P S."""
+    S, R2inv_Bt = input_weight(B, R2inv)
+    return _sdre_gains(A, S, R2inv_Bt, D1, P, W)
 
 
 @njit(**_JIT)
@@ -342,21 +362,23 @@ def sdre_tracking_step(A, B, D1, W, R1, R2inv, P_guess, x, r, d, tol, max_iter):
     if not ok:
         z = np.zeros((B.shape[1], 1))
         return np.zeros(B.shape[1]), P, z, z, z, False
-    K, Kr, Kd = sdre_tracking_gains(A, B, D1, P, R2inv, W)
+    K, Kr, Kd = _sdre_gains(A, S, R2inv_Bt, D1, P, W)
     u = matvec(K, x) + matvec(Kr, r) + matvec(Kd, d)
     return u, P, K, Kr, Kd, True
 
 
 @njit(**_JIT)
 def fpre_tracking_step(A, B, D1, W, R1, R2inv, P, g, g_steady, x, r, d, dt, stable_step):
-    """One FPRE tracking step (6.8)-(6.11), (7.50)-(7.59): (u, P_next, g_next, K, ok).
+    """One FPRE tracking step (6.8)-(6.11), (7.50)-(7.59): (u, P_next, g_next, K, P ok, g ok).
 
     u = K x + R2^-1 B^T g with P, g of this step; then P and g are integrated over dt
     with this step's A, B frozen.  ``g_steady`` replaces g by the g-equation's steady
-    state (7.58)-(7.59) first (the default start).  ``ok``: P_next and g_next are finite."""
+    state (7.58)-(7.59) first (the default start).  The flags: P_next, g_next finite."""
     K, R2inv_Bt, S, M, c = tracking_terms(A, B, D1, P, R2inv, W, r, d)
     if g_steady:
         g = -solve(M, c.reshape(-1, 1))[0][:, 0]
     u = matvec(K, x) + matvec(R2inv_Bt, g)
-    P_next, g_next = fpre_rk4(P, A, S, R1, dt, stable_step), rk4_linear(M, c, g, dt)
-    return u, P_next, g_next, K, all_finite(P_next) and all_finite(g_next)
+    # M = (A - S P)^T sizes the RK4 substeps: the product is not formed twice.
+    P_next = riccati_rk4(P, A, S, R1, dt, rk4_substeps(M, dt, stable_step))
+    g_next = rk4_linear(M, c, g, dt)
+    return u, P_next, g_next, K, all_finite(P_next), all_finite(g_next)

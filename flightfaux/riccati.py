@@ -248,7 +248,10 @@ def _dare_stack(A, B, R1, R2) -> np.ndarray:
 
 
 def riccati_rhs(P, A, S, R1) -> np.ndarray:
-    """Pdot = A^T P + P A - P S P + R1, the forward Riccati equation (2.46), (4.4), (6.10)."""
+    """Pdot = A^T P + P A - P S P + R1, the forward Riccati equation (2.46), (4.4), (6.10).
+
+    For symmetric P and S, the equation's domain: the upper triangle is computed and mirrored.
+    """
     return kernels.riccati_rhs(_f64(P), _f64(A), _f64(S), _f64(R1))
 
 

@@ -187,19 +187,20 @@ def _fpre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, g_o, W_i, R1_i, R2inv_i, 
                g_steady, x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad,
                beta_rad, lo, hi, dt, stable_step):
     """Both FPRE loops of one control step, compiled: the same kernels as Tracking's.
-    Returns (controls, r_in, saturated, (P_next, g_next, K, finite) outer, the same inner)."""
+    Returns (controls, r_in, saturated, (P_next, g_next, K, P ok, g ok) outer, the same inner)."""
     A_o, B_o = _outer_matrices(x_in[0], x_out[0], x_out[1])
-    du_o, P_o, g_o, K_o, ok_o = kernels.fpre_tracking_step(
+    du_o, P_o, g_o, K_o, Pok_o, gok_o = kernels.fpre_tracking_step(
         A_o, B_o, B_o, W_o, R1_o, R2inv_o, P_o, g_o, g_steady, x_out, r_out, u_out_ref, dt,
         stable_step)
     r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
                                   alpha_rad, beta_rad)
     A_i, B_i = sdc.inner_sdc(k_sdc, x_in)
-    du_i, P_i, g_i, K_i, ok_i = kernels.fpre_tracking_step(
+    du_i, P_i, g_i, K_i, Pok_i, gok_i = kernels.fpre_tracking_step(
         A_i, B_i, _inner_D1(B_i), W_i, R1_i, R2inv_i, P_i, g_i, g_steady, x_in, r_in, d_in, dt,
         stable_step)
     controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
-    return controls, r_in, saturated, (P_o, g_o, K_o, ok_o), (P_i, g_i, K_i, ok_i)
+    return (controls, r_in, saturated, (P_o, g_o, K_o, Pok_o, gok_o),
+            (P_i, g_i, K_i, Pok_i, gok_i))
 
 
 class DualLoopAutopilot:

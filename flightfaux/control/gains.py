@@ -97,8 +97,8 @@ class RiccatiLaw:
         return self.P
 
     def advance(self, P_next: np.ndarray, finite: bool | None = None) -> None:
-        """Take the FPRE solution of the next step; ``finite`` if the caller (a compiled
-        step) has already checked it."""
+        """Take the FPRE solution of the next step; ``finite``: what the caller (a compiled
+        step) found when it checked, None to check here."""
         if not (np.all(np.isfinite(P_next)) if finite is None else finite):
             raise riccati.RiccatiError("forward Riccati solution is no longer finite (finite escape)")
         self.P = P_next

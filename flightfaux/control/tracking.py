@@ -80,10 +80,10 @@ class Tracking(Policy):
             P = law(A, B, t)  # from scratch (first step, or Newton could not vouch for P)
             self.K, self.Kr, self.Kd = kernels.sdre_tracking_gains(A, B, D1, P, law.R2inv, self.W)
             return self.K @ x + self.Kr @ r + self.Kd @ d
-        u, P_next, g_next, K, finite = kernels.fpre_tracking_step(
+        u, P_next, g_next, K, P_ok, g_ok = kernels.fpre_tracking_step(
             A, B, D1, self.W, law.R1, law.R2inv, law.initial(A, B), self.g_or_zero, self.g is None,
             x, r, d, self.dt, riccati.RK4_STABLE_STEP)
-        self.advance(P_next, g_next, K, t, finite)
+        self.advance(P_next, g_next, K, t, P_ok, g_ok)
         return u
 
     def take_gains(self, P, K, Kr, Kd) -> None:
@@ -91,11 +91,11 @@ class Tracking(Policy):
         self.laws[0].accept(P)
         self.K, self.Kr, self.Kd = K, Kr, Kd
 
-    def advance(self, P_next, g_next, K, t: float, finite: bool) -> None:
+    def advance(self, P_next, g_next, K, t: float, P_ok: bool, g_ok: bool) -> None:
         """Take the next P and g of an FPRE step (this policy's, or a compiled caller's) and
-        its K; ``finite`` says both are finite, as the kernel checked."""
-        self.laws[0].advance(P_next, None if not finite else True)  # raises if P escaped
-        if not finite:
+        its K; ``P_ok``, ``g_ok``: the kernel found them finite."""
+        self.laws[0].advance(P_next, P_ok)  # raises if P escaped
+        if not g_ok:
             raise RiccatiError(f"g-equation solution is no longer finite at t = {t:g}")
         self.g, self.K = g_next, K
 
