@@ -16,12 +16,11 @@ import math
 import time
 from dataclasses import asdict
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
 from flightfaux.aircraft.jsbsim_plant import X_IN, X_OUT, JSBSimAircraft
-from flightfaux.aircraft.jsbsim_plant import StateIndex
+from flightfaux.aircraft.jsbsim_plant import StateIndex as S
 from flightfaux.aircraft.parameters import isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn
 from flightfaux.autopilot.dual_loop import DualLoopAutopilot, Weights
@@ -31,8 +30,6 @@ from flightfaux.telemetry.columns import FLIGHT_COLUMNS, INDEX
 from flightfaux.telemetry.csv_sink import CsvSink
 from flightfaux.telemetry.sink import Sink, SinkSet
 
-# The state's indices as plain ints: an IntEnum index costs numpy a slow path, every step.
-S = SimpleNamespace(**{i.name: int(i) for i in StateIndex})
 CONTROL_HZ = 120.0
 DEPARTURE_BANK_RAD = math.radians(80.0)
 BLOCK_S = 5.0  # sim seconds of telemetry handed to the sinks at a time

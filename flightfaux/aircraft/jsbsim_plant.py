@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from enum import IntEnum
 from pathlib import Path
 
 import jsbsim
@@ -42,8 +41,12 @@ _TURB_TYPE_MILSPEC = 3
 _TRIM_FULL = 1
 
 
-class StateIndex(IntEnum):
-    """Positions in the array :meth:`JSBSimAircraft.state` returns (SI units, radians)."""
+class StateIndex:
+    """Positions in the array :meth:`JSBSimAircraft.state` returns (SI units, radians).
+
+    Plain ints, not an IntEnum: numpy takes an int index directly and an IntEnum through
+    a slow path, and a flight loop indexes the state a dozen times a step.
+    """
 
     t_s = 0
     u = 1               # body velocity relative to the air mass, m/s
@@ -69,6 +72,7 @@ class StateIndex(IntEnum):
     thrust_n = 21
 
 
+STATE_SIZE = 22
 X_IN = slice(StateIndex.u, StateIndex.r + 1)
 X_OUT = slice(StateIndex.phi, StateIndex.h_m + 1)
 
@@ -267,7 +271,7 @@ class JSBSimAircraft:
         psi is unwrapped against the previous call, so call this at least once per
         half turn (every step, in a flight loop).
         """
-        out = np.empty(len(StateIndex))
+        out = np.empty(STATE_SIZE)
         out[self._state_index] = self._state_scale * np.fromiter(
             (node.get_double_value() for node in self._state_nodes), float, len(self._state_nodes))
         out[StateIndex.north_m] = (out[StateIndex.lat_deg] - self._origin_deg[0]) * self._m_per_deg[0]
