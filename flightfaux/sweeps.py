@@ -123,9 +123,10 @@ def vdp_doa_point(p: dict) -> dict:
 
 
 def vdp_doa_points(points: list[dict]) -> list[dict]:
-    """``vdp_doa_point`` of each point, the points run as one batch (``ch6_tracking.batch_runs``)."""
-    runs = ch6.batch_runs(ch6.vdp_doa_run, [[p["x1_0"], p["x2_0"]] for p in points],
-                          _shared(points, "steps"))
+    """``vdp_doa_point`` of each point, the points run as one batch (a batch that raises is
+    rerun point by point by :func:`run_chunk`)."""
+    runs = ch6.vdp_doa_run(np.array([[p["x1_0"], p["x2_0"]] for p in points]),
+                           _shared(points, "steps"))
     return [_vdp_doa_row(tr) for tr in runs]
 
 
@@ -143,10 +144,9 @@ def ball_beam_doa_point(p: dict) -> dict:
 
 
 def ball_beam_doa_points(points: list[dict]) -> list[dict]:
-    """``ball_beam_doa_point`` of each point, the points run as one batch."""
-    runs = ch6.batch_runs(ch6.ball_beam_doa_run,
-                          [[p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0] for p in points],
-                          _shared(points, "feedback"), _shared(points, "steps"))
+    """``ball_beam_doa_point`` of each point, the points run as one batch (as vdp_doa_points)."""
+    runs = ch6.ball_beam_doa_run(np.array([[p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0] for p in points]),
+                                 _shared(points, "feedback"), _shared(points, "steps"))
     return [_ball_beam_doa_row(tr) for tr in runs]
 
 

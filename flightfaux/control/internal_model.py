@@ -99,6 +99,8 @@ class InternalModelControl(Policy):
     stacks P0 of shape (B, na, na); observations then carry (B, ...) arrays.
     """
 
+    batchable = True
+
     def __init__(self, model: PseudoLinearModel, im: InternalModel, law: RiccatiLaw,
                  estimator: RiccatiLaw | None = None, xhat0=None, extra_measurement=True):
         if not model.is_discrete or not law.discrete:
@@ -120,9 +122,7 @@ class InternalModelControl(Policy):
         self.xhat = self.xhat0.copy()
 
     def select(self, keep) -> None:
-        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
-        for law in self.laws:
-            law.P = law.P[keep]
+        super().select(keep)
         self.xim, self.xhat = self.xim[keep], self.xhat[keep]
 
     def __call__(self, obs: Observation) -> np.ndarray:

@@ -44,6 +44,8 @@ class ObserverCompensator(Policy):
     ``xhat0`` of shape (B, n) and laws started from stacks P0 of shape (B, n, n).
     """
 
+    batchable = True
+
     def __init__(self, model: PseudoLinearModel, law: RiccatiLaw, estimator: RiccatiLaw,
                  xhat0, dt: float | None = None, modify: bool = True):
         if law.discrete != model.is_discrete or estimator.discrete != model.is_discrete:
@@ -62,9 +64,7 @@ class ObserverCompensator(Policy):
         self.xhat = self.xhat0.copy()
 
     def select(self, keep) -> None:
-        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
-        for law in self.laws:
-            law.P = law.P[keep]
+        super().select(keep)
         self.xhat = self.xhat[keep]
 
     def __call__(self, obs: Observation) -> np.ndarray:

@@ -31,10 +31,17 @@ class Policy:
     """Base of every controller: ``reset()``, ``__call__(obs) -> u``, ``diagnostics()``."""
 
     laws: tuple[RiccatiLaw, ...] = ()
+    batchable = False  # True: __call__ takes stacked observations and select() keeps points
 
     def reset(self) -> None:
         for law in self.laws:
             law.reset()
+
+    def select(self, keep) -> None:
+        """Keep only the points ``keep`` of a batch (simulate drops those that failed);
+        a batchable policy extends this with its own stacked state."""
+        for law in self.laws:
+            law.P = law.P[keep]
 
     def __call__(self, obs: Observation) -> np.ndarray:  # pragma: no cover - contract
         raise NotImplementedError(f"{type(self).__name__} must implement __call__")

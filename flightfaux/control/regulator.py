@@ -18,16 +18,14 @@ class StateFeedback(Policy):
     shape (B, n) and a law started from a stack P0 of shape (B, n, n).
     """
 
+    batchable = True
+
     def __init__(self, model: PseudoLinearModel, law: RiccatiLaw):
         if law.discrete != model.is_discrete:
             raise ValueError(f"law is {'discrete' if law.discrete else 'continuous'} but model "
                              f"{model.name} is {'discrete' if model.is_discrete else 'continuous'}")
         self.model = model
         self.laws = (law,)
-
-    def select(self, keep) -> None:
-        """Keep only the points ``keep`` of a batch (simulate drops those that failed)."""
-        self.laws[0].P = self.laws[0].P[keep]
 
     def __call__(self, obs: Observation) -> np.ndarray:
         x = obs.x

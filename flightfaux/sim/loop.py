@@ -37,7 +37,7 @@ def simulate(truth: PseudoLinearModel, policy: Policy, x0, *, steps: int, dt: fl
     ``x0`` of shape (n,) gives one Trajectory.  A stack of shape (B, n) runs B points
     through this same loop with stacked arrays and gives a list of B Trajectories:
     ``truth``, ``policy`` (with its state started as a stack) and ``measure`` then
-    broadcast over the leading axis, and the policy has ``select(keep)``.  A point
+    broadcast over the leading axis, and the policy is ``batchable``.  A point
     whose control or state stops being finite, or that diverges, leaves the batch
     with its own failure and the others go on.  A RiccatiError names no point, so a
     batch raises it (run the points one at a time to see which).  A batch records
@@ -56,8 +56,8 @@ def simulate(truth: PseudoLinearModel, policy: Policy, x0, *, steps: int, dt: fl
         raise ValueError(f"x0 must have shape ({truth.n},), or (B, {truth.n}) for a batch, for "
                          f"{truth.name}; got shape {x.shape}")
     batched = x.ndim == 2
-    if batched and not hasattr(policy, "select"):
-        raise ValueError(f"{type(policy).__name__} cannot run a batch (it has no select(keep)); "
+    if batched and not policy.batchable:
+        raise ValueError(f"{type(policy).__name__} cannot run a batch; "
                          f"simulate its points one at a time")
     size = x.shape[0] if batched else 1
     measure = measure or (lambda s: matvec(truth.C(s), s))
