@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from flightfaux.models.base import numerical_jacobian
+
 
 def assert_exact_sdcs(model, x, u, d, names):
     """A(x)x + B(x)u + D1(x)d == f(x, u, d) for each parameterisation in ``names``.
@@ -28,3 +30,21 @@ def assert_euler_view(model, Ts, x, u, d, names):
         m = disc.using(name)
         step = m.A(x) @ x + m.B(x)[:, 0] * u + m.D1(x)[:, 0] * d
         assert np.allclose(step, expected, rtol=1e-9, atol=1e-9), name
+
+
+def assert_balanced(*equations):
+    """Each equation of motion, as its terms moved to one side, sums to zero: only the
+    rounding of a few operations, relative to the size of the terms, separates them."""
+    for terms in equations:
+        assert abs(sum(terms)) <= 1e-10 * (1 + sum(abs(t) for t in terms))
+
+
+def assert_jacobian_is_the_finite_difference(model, x):
+    """The analytic Jacobian "AJ" at x against central differences of f (u = d = 0).
+
+    numerical_jacobian steps h ~ 1e-6 max(1, |x_i|): truncation ~h^2 |f'''| and rounding
+    ~1e-16 |f| / h stay below 1e-7 of the largest entry for these plants; 1e-6 leaves margin.
+    """
+    J_fd = numerical_jacobian(lambda z: model.rhs(z, [0.0], [0.0]), x)
+    J = model.A_continuous(x, name="AJ")
+    assert np.allclose(J, J_fd, rtol=1e-6, atol=1e-6 * (1 + np.abs(J).max()))

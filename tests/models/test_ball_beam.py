@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sdc_checks import assert_euler_view, assert_exact_sdcs
+from sdc_checks import assert_balanced, assert_euler_view, assert_exact_sdcs
 
 from flightfaux.models import ball_beam
 from flightfaux.models.base import numerical_jacobian
@@ -25,9 +25,7 @@ def test_f_solves_the_equations_of_motion(x, u, d):
     # (6.17) with the disturbance added to qddot, and (6.18), each moved to one side.
     terms_17 = [qdd, g * np.sin(th), -q * thdot ** 2, -d]
     terms_18 = [(M * q ** 2 + J) * thdd, 2 * M * q * qdot * thdot, M * g * q * np.cos(th), -u]
-    for terms in (terms_17, terms_18):
-        # rounding of a few operations, relative to the size of the terms
-        assert abs(sum(terms)) <= 1e-10 * (1 + sum(abs(t) for t in terms))
+    assert_balanced(terms_17, terms_18)
     assert MODEL.rhs(x, [u], [d])[[0, 2]] == pytest.approx(x[[1, 3]])
 
 

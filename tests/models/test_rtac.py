@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sdc_checks import assert_euler_view, assert_exact_sdcs
+from sdc_checks import (assert_balanced, assert_euler_view, assert_exact_sdcs,
+                        assert_jacobian_is_the_finite_difference)
 
 from flightfaux.models import rtac
 from flightfaux.models.base import numerical_jacobian
@@ -29,8 +30,7 @@ def test_f_solves_the_equations_of_motion(x, u, d):
     # (5.31) and (5.32), each moved to one side; rounding is relative to the terms' size.
     terms_31 = [Mt * qdd, b * x[1], k * x[0], me * thdd * c, -me * x[3] ** 2 * s, -d]
     terms_32 = [I * thdd, me * qdd * c, -u]
-    for terms in (terms_31, terms_32):
-        assert abs(sum(terms)) <= 1e-10 * (1 + sum(abs(t) for t in terms))
+    assert_balanced(terms_31, terms_32)
     assert MODEL.rhs(x, [u], [d])[[0, 2]] == pytest.approx(x[[1, 3]])
 
 
@@ -44,11 +44,7 @@ def test_exact_sdcs_reproduce_f(x, u, d):
 @settings(max_examples=200, deadline=None)
 @given(x=states)
 def test_analytic_jacobian_matches_finite_differences(x):
-    J_fd = numerical_jacobian(lambda z: MODEL.rhs(z, [0.0], [0.0]), x)
-    J = MODEL.A_continuous(x, name="AJ")
-    # Central differences, h ~ 1e-6 max(1, |x_i|): truncation ~h^2 |f'''| and rounding
-    # ~1e-16 |f| / h, both below 1e-7 of the largest entry (~1e3 here); 1e-6 leaves margin.
-    assert np.allclose(J, J_fd, rtol=1e-6, atol=1e-6 * (1 + np.abs(J).max()))
+    assert_jacobian_is_the_finite_difference(MODEL, x)  # entries up to ~1e3 here
 
 
 @settings(max_examples=200, deadline=None)

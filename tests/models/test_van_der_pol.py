@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
-from sdc_checks import assert_euler_view, assert_exact_sdcs
+from sdc_checks import assert_euler_view, assert_exact_sdcs, assert_jacobian_is_the_finite_difference
 
 from flightfaux.models import van_der_pol
 from flightfaux.models.base import numerical_jacobian
@@ -37,11 +37,7 @@ def test_jacobian_model_is_not_exact():
 @settings(max_examples=200, deadline=None)
 @given(x=states)
 def test_analytic_jacobian_matches_finite_differences(x):
-    J_fd = numerical_jacobian(lambda z: MODEL.rhs(z, [0.0], [0.0]), x)
-    J = MODEL.A_continuous(x, name="AJ")
-    # Central differences with h ~ 1e-6 |x|: truncation h^2 |f'''| ~ 1e-10 and
-    # rounding ~1e-16 |f| / h ~ 1e-9 here, well inside 1e-6 of the entries' size.
-    assert np.allclose(J, J_fd, rtol=1e-6, atol=1e-6 * (1 + np.abs(J).max()))
+    assert_jacobian_is_the_finite_difference(MODEL, x)
 
 
 def test_linearisation_at_origin_is_an_unstable_focus():
