@@ -16,7 +16,7 @@ import platform
 from dataclasses import replace
 
 from flightfaux import scenarios
-from flightfaux.flight import fly
+from flightfaux.apps.flight import fly
 
 CASES = (("SDRE, gains at 2 Hz (thesis)", "sdre", 2.0), ("SDRE, gains every step", "sdre", 120.0),
          ("FPRE", "fpre", 120.0))

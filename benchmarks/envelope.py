@@ -16,7 +16,7 @@ import itertools
 from dataclasses import replace
 
 from flightfaux import scenarios
-from flightfaux.flight import fly
+from flightfaux.apps.flight import fly
 
 
 def within(s, turbulent):

@@ -45,8 +45,8 @@ import scipy.linalg as sla  # noqa: E402
 
 from flightfaux import kernels, riccati, scenarios  # noqa: E402
 from flightfaux.autopilot import dual_loop  # noqa: E402
-from flightfaux.aircraft.jsbsim_plant import JSBSimAircraft  # noqa: E402
-from flightfaux.flight import CONTROL_HZ, fly  # noqa: E402
+from flightfaux.plants.jsbsim import JSBSimAircraft  # noqa: E402
+from flightfaux.apps.flight import CONTROL_HZ, fly  # noqa: E402
 
 SCENARIO = "coordinated-turn"
 SHORT_S = 20.0       # the shortest flight the scenario allows (the turn starts at 10 s)

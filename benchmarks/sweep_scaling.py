@@ -21,7 +21,7 @@ import argparse
 import tempfile
 import time
 
-from flightfaux import sweeps
+from flightfaux.apps import sweeps
 
 
 def timed(grid: int, args) -> tuple[float, int]:

@@ -24,7 +24,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _example(args) -> int:
-    from flightfaux.examples.registry import available, run_example
+    from flightfaux.apps.examples.registry import available, run_example
 
     examples = available()
     if args.list or args.id is None:
@@ -73,12 +73,12 @@ def _fly(args) -> int:
             seed=args.seed)
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
-    from flightfaux.flight import fly
+    from flightfaux.apps.flight import fly
     from flightfaux.telemetry.flight_figures import write_flight_figures
-    from flightfaux.telemetry.replay import read_telemetry
+    from flightfaux.apps.replay import read_telemetry
 
     from flightfaux.telemetry.progress import Progress
-    from flightfaux.telemetry.replay import live_sinks
+    from flightfaux.apps.replay import live_sinks
 
     sinks = _live_sinks(live_sinks, args)
     out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
@@ -105,7 +105,7 @@ def _live_sinks(factory, args):
 
 
 def _replay(args) -> int:
-    from flightfaux.telemetry.replay import replay
+    from flightfaux.apps.replay import replay
 
     if args.mavlink is None and args.rerun is None:
         raise UsageError("flightfaux replay: give --mavlink [URL], --rerun TARGET, or both")
@@ -131,7 +131,7 @@ def _add_live_options(p, what: str) -> None:
 
 
 def _sweep(args) -> int:
-    from flightfaux import sweeps
+    from flightfaux.apps import sweeps
 
     try:
         return sweeps.command(args)
@@ -192,7 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_live_options(rp, "the recorded flight")
     rp.set_defaults(func=_replay)
 
-    from flightfaux.sweeps import add_sweep_arguments
+    from flightfaux.apps.sweeps import add_sweep_arguments
 
     sw = sub.add_parser("sweep", help="run one of the thesis's studies over a grid, on local "
                                       "processes or a Dask cluster",

@@ -12,7 +12,7 @@ import pytest
 from flightfaux import riccati
 from flightfaux.control import Tracking, cascade, oscillator
 from flightfaux.control.internal_model import augmented
-from flightfaux.examples import ch6_tracking as ch6
+from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.models import ball_beam, van_der_pol
 from flightfaux.sim import simulate
 

@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flightfaux import kernels, riccati
-from flightfaux.aircraft import sdc
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav import sdc
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.autopilot.dual_loop import _outer_matrices
 from flightfaux.control.gains import RiccatiLaw
 

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightfaux.aircraft import eom
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav import eom
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 
 ROLL_RATE_CMD_RADPS = math.radians(15.0)  # a gentle roll-in, well inside the aileron's authority
 

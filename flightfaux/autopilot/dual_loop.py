@@ -34,8 +34,8 @@ import numpy as np
 from numba import njit
 
 from flightfaux import kernels, riccati
-from flightfaux.aircraft import eom, sdc
-from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.tactical_uav import eom, sdc
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.control.policy import Observation
 from flightfaux.control.tracking import Tracking
 from flightfaux.models.base import PseudoLinearModel

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flightfaux.telemetry.sink import Sink
+from flightfaux.sim.sink import Sink
 
 
 class CsvSink(Sink):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flightfaux.plots import plt
+from flightfaux.telemetry.plots import plt
 from flightfaux.telemetry.columns import INDEX
 
 DEG = 180.0 / np.pi

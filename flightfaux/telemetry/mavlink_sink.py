@@ -15,7 +15,7 @@ messages as a real-time one, only sooner):
 servo1 aileron, servo2 elevator, servo3 throttle, servo4 rudder; a surface maps
 linearly from -limit..+limit rad to 1000..2000 us (1500 us centred), thrust from
 0..max N to 1000..2000 us, clipped (limits from meta["limits"], else the
-:class:`~flightfaux.aircraft.parameters.TacticalUAV` ones).
+:class:`~flightfaux.models.tactical_uav.parameters.TacticalUAV` ones).
 
 A ground station that is missing, stopped or restarted never stalls or ends the
 flight: sends that fail are dropped (reported once through ``logging``), and a
@@ -42,8 +42,8 @@ if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":  # mavutil was imported befor
     mavutil.set_dialect(mavutil.current_dialect)
 mavlink = mavutil.mavlink
 
-from flightfaux.aircraft.parameters import TacticalUAV  # noqa: E402
-from flightfaux.telemetry.sink import Sink  # noqa: E402
+from flightfaux.models.tactical_uav.parameters import TacticalUAV  # noqa: E402
+from flightfaux.sim.sink import Sink  # noqa: E402
 
 log = logging.getLogger(__name__)
 

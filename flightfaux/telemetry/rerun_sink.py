@@ -33,11 +33,11 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from flightfaux.aircraft.parameters import TacticalUAV
-from flightfaux.telemetry.sink import Sink
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.sim.sink import Sink
 
 if TYPE_CHECKING:
-    from flightfaux.examples.registry import ExampleOutput
+    from flightfaux.apps.examples.registry import ExampleOutput
 
 log = logging.getLogger(__name__)
 

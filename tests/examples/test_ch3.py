@@ -7,8 +7,8 @@ import pytest
 
 from flightfaux import riccati
 from flightfaux.control import InternalModelControl
-from flightfaux.examples import ch3
-from flightfaux.examples.registry import run_example
+from flightfaux.apps.examples import ch3
+from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import two_mass
 from flightfaux.sim import simulate
 

@@ -7,8 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
-from flightfaux.examples import ch4
-from flightfaux.examples.registry import available, run_example
+from flightfaux.apps.examples import ch4
+from flightfaux.apps.examples.registry import available, run_example
 from flightfaux.models import flexible_beam, mathieu, rotating_disc
 
 

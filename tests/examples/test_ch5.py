@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from flightfaux.examples import ch5
-from flightfaux.examples.registry import run_example
+from flightfaux.apps.examples import ch5
+from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import rtac, van_der_pol as vdp
 
 MU, TS = 0.15, vdp.TS_S

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from flightfaux.examples import ch5, ch6_stabilisation as ch6
-from flightfaux.examples.registry import run_example
+from flightfaux.apps.examples import ch5, ch6_stabilisation as ch6
+from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import rtac, van_der_pol as vdp
 
 from .test_ch5 import undetectable_modes, vdp_sdc_by_hand

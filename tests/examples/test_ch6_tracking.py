@@ -9,8 +9,8 @@ from scipy.optimize import fsolve
 from flightfaux import riccati
 from flightfaux.control import Tracking, cascade, oscillator
 from flightfaux.control.internal_model import augmented
-from flightfaux.examples import ch6_tracking as ch6
-from flightfaux.examples.registry import run_example
+from flightfaux.apps.examples import ch6_tracking as ch6
+from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import rtac, van_der_pol
 from flightfaux.sim import simulate
 

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from flightfaux.aircraft import eom
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav import eom
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn, level_turn_trim
 from flightfaux.autopilot.dual_loop import (_MeasuredSpeed, inner_model_with_trim,
                                             outer_model_airspeed_held)

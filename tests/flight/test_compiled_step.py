@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn
 from flightfaux.autopilot.dual_loop import DualLoopAutopilot
 from flightfaux.control.tracking import Tracking

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from flightfaux import scenarios
-from flightfaux.flight import fit_circle_radius_m, fly
+from flightfaux.apps.flight import fit_circle_radius_m, fly
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 from flightfaux.telemetry.flight_figures import write_flight_figures
-from flightfaux.telemetry.replay import read_telemetry
+from flightfaux.apps.replay import read_telemetry
 
 
 def short(name, controller, **atmosphere):

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from flightfaux.telemetry.replay import read_telemetry
+from flightfaux.apps.replay import read_telemetry
 
 F32_EPS = np.finfo(np.float32).eps
 

@@ -13,7 +13,7 @@ import pytest
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 from flightfaux.telemetry.mavlink_sink import MavlinkSink
 from flightfaux.telemetry.progress import Progress
-from flightfaux.telemetry.replay import read_telemetry, replay
+from flightfaux.apps.replay import read_telemetry, replay
 
 EVENTS = [{"t_s": 3.0, "text": "turn entry", "level": "info"},
           {"t_s": 14.02, "text": "thrust saturated", "level": "warning"}]
@@ -98,7 +98,7 @@ def test_a_failing_sink_is_reported_and_the_other_carries_on(turn, tmp_path, gro
     run = write_run(tmp_path / "run", turn)
     (tmp_path / "blocker").write_text("a file where the recording's folder should be")
     port = free_port()
-    with caplog.at_level(logging.ERROR, logger="flightfaux.telemetry.sink"), ground_station(port) as gcs:
+    with caplog.at_level(logging.ERROR, logger="flightfaux.sim.sink"), ground_station(port) as gcs:
         replay(run, mavlink_url=f"udpout:127.0.0.1:{port}", rerun_target=str(tmp_path / "blocker" / "x.rrd"))
     assert len(caplog.records) == 1 and "RerunSink.open" in caplog.records[0].getMessage()
     assert len(gcs.of("ATTITUDE")) >= 199  # 10 Hz x 20 s, +-1 (see test_mavlink)

@@ -15,7 +15,7 @@ import rerun as rr
 from rerun.error_utils import RerunWarning
 from scipy.spatial.transform import Rotation
 
-from flightfaux.examples.registry import ExampleOutput
+from flightfaux.apps.examples.registry import ExampleOutput
 from flightfaux.sim.trajectory import Trajectory
 from flightfaux.telemetry.rerun_sink import RerunSink, log_example
 

@@ -43,10 +43,11 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from flightfaux import plots, scenarios
-from flightfaux.examples import ch5, ch6_stabilisation
-from flightfaux.examples import ch6_tracking as ch6
-from flightfaux.examples.registry import regulation_variant, tracking_variant, variant
+from flightfaux import scenarios
+from flightfaux.telemetry import plots
+from flightfaux.apps.examples import ch5, ch6_stabilisation
+from flightfaux.apps.examples import ch6_tracking as ch6
+from flightfaux.apps.examples.registry import regulation_variant, tracking_variant, variant
 from flightfaux.models import rtac, van_der_pol
 
 CSV_NAME, FIGURE_NAME, SUMMARY_NAME = "sweep.csv", "sweep.png", "summary.json"
@@ -176,7 +177,7 @@ def pareto_point(p: dict) -> dict:
 def flight_point(p: dict) -> dict:
     """One flight of ``scenario`` with the point's turbulence seed and duration, no files written;
     converged = the flight completed."""
-    from flightfaux.flight import fly  # JSBSim: imported only by the workers that fly
+    from flightfaux.apps.flight import fly  # JSBSim: imported only by the workers that fly
 
     s = fly(scenarios.load(p["scenario"]).with_overrides(seed=p["seed"],
                                                          duration_s=p["duration_s"]))

@@ -4,7 +4,7 @@ Inner loop: x_in = [u v w p q r], u_in = [da de dr thrust_n], d_in = the gravity
 terms (7.25) with D1,in = I6, and xdot_in = A_in(x_in) x_in + B_in(x_in) u_in + d_in.
 
 The entries keep the layout of (7.19)-(7.23) but are re-derived from the exact
-aerodynamics of :mod:`flightfaux.aircraft.eom`, with Vuw = sqrt(u^2 + w^2),
+aerodynamics of :mod:`flightfaux.models.tactical_uav.eom`, with Vuw = sqrt(u^2 + w^2),
 cos(alpha) = u/Vuw, sin(alpha) = w/Vuw, tan(alpha) = w/u, and the exact
 alpha/w = atan(w/u)/w and beta/v = atan(v/Vuw)/v.  For small angles each entry
 reduces to the printed one (Vuw ~ u ~ V, sin(alpha) ~ tan(alpha) ~ alpha).  Further:
@@ -32,8 +32,8 @@ import math
 import numpy as np
 from numba import njit
 
-from flightfaux.aircraft import eom
-from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.tactical_uav import eom
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.models.base import PseudoLinearModel
 
 INNER_STATE_NAMES = ("u_mps", "v_mps", "w_mps", "p_rps", "q_rps", "r_rps")

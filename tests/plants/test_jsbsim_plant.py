@@ -1,4 +1,4 @@
-"""aircraft/tactical_uav in JSBSim against the hand computation of flightfaux.aircraft.eom.
+"""aircraft/tactical_uav in JSBSim against the hand computation of flightfaux.models.tactical_uav.eom.
 
 Both JSBSim's model and eom use the exact body-axis rotation (7.11) of lift and drag,
 alpha = atan2(w, u), beta = atan2(v, sqrt(u^2 + w^2)) and rates nondimensionalised
@@ -15,8 +15,8 @@ import pytest
 from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
-from flightfaux.aircraft import eom
-from flightfaux.aircraft.jsbsim_plant import (
+from flightfaux.models.tactical_uav import eom
+from flightfaux.plants.jsbsim import (
     FT_M,
     LBF_N,
     X_IN,
@@ -25,7 +25,7 @@ from flightfaux.aircraft.jsbsim_plant import (
     StateIndex,
     default_root,
 )
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()
 SLUG_KG = 14.59390293720636

@@ -28,7 +28,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
-from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
 MODEL_NAME = "tactical_uav"
 FT_M = 0.3048

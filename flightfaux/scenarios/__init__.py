@@ -17,7 +17,7 @@ STALL_MPS = 18.0       # Table 7.1
 MAX_SPEED_MPS = 83.0   # Table 7.1
 MAX_BANK_DEG = 60.0    # load factor 2: the most this airframe is flown at here (see docs/decisions.md)
 SEVERITIES = ("light", "moderate", "severe")
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 
 
 class ScenarioError(ValueError):

@@ -71,7 +71,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightfaux import plots
+from flightfaux.telemetry import plots
 from flightfaux.control import (
     InternalModelControl,
     ObserverCompensator,
@@ -82,7 +82,7 @@ from flightfaux.control import (
     integrator,
     oscillator,
 )
-from flightfaux.examples.registry import (
+from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
     regulation_variant,

@@ -17,7 +17,7 @@ Values the thesis leaves open, chosen here (also in each example's notes):
   ``X_TOL`` times ||x0||.
 - The thesis gives no integration step.  The control step is 0.01 s, halved
   until the held input keeps up with the fastest closed-loop pole the run
-  meets (:func:`~flightfaux.examples.riccati_curves.sampled_loop_step`): with
+  meets (:func:`~flightfaux.apps.examples.riccati_curves.sampled_loop_step`): with
   R2 = 0.1 and P0 = P + I the pendulum's FPRE starts with a pole at -262 1/s
   and gets 0.0025 s.  All variants of one R2 share its step.
 - "log" in the thesis's figures is the natural logarithm (Fig. 2.1 (b),
@@ -49,15 +49,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from flightfaux import plots, riccati
+from flightfaux import riccati
+from flightfaux.telemetry import plots
 from flightfaux.control import RiccatiLaw, StateFeedback
-from flightfaux.examples.registry import (
+from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
     regulation_variant,
     variant,
 )
-from flightfaux.examples.riccati_curves import bpre_schedule, sampled_loop_step
+from flightfaux.apps.examples.riccati_curves import bpre_schedule, sampled_loop_step
 from flightfaux.models import lti
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate

@@ -43,9 +43,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightfaux import plots
+from flightfaux.telemetry import plots
 from flightfaux.control import ObserverCompensator, RiccatiLaw, StateFeedback, Tracking
-from flightfaux.examples.registry import (ExampleOutput, example, regulation_variant,
+from flightfaux.apps.examples.registry import (ExampleOutput, example, regulation_variant,
                                           tracking_variant, variant)
 from flightfaux.models import rtac, van_der_pol as vdp
 from flightfaux.models.base import PseudoLinearModel

@@ -75,12 +75,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightfaux import plots, riccati
+from flightfaux import riccati
+from flightfaux.telemetry import plots
 from flightfaux.control import (InternalModel, InternalModelControl, ObserverCompensator,
                                 RiccatiLaw, StateFeedback, Tracking, cascade, double_integrator,
                                 integrator, oscillator)
 from flightfaux.control.internal_model import augmented, augmented_output
-from flightfaux.examples.registry import ExampleOutput, example, tracking_variant, variant
+from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant, variant
 from flightfaux.models import ball_beam, rtac, van_der_pol
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate

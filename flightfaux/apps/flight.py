@@ -19,16 +19,16 @@ from pathlib import Path
 
 import numpy as np
 
-from flightfaux.aircraft.jsbsim_plant import X_IN, X_OUT, JSBSimAircraft
-from flightfaux.aircraft.jsbsim_plant import StateIndex as S
-from flightfaux.aircraft.parameters import isa_density_kgpm3
+from flightfaux.plants.jsbsim import X_IN, X_OUT, JSBSimAircraft
+from flightfaux.plants.jsbsim import StateIndex as S
+from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.autopilot.commands import coordinated_turn
 from flightfaux.autopilot.dual_loop import DualLoopAutopilot, Weights
 from flightfaux.riccati import RiccatiError
 from flightfaux.scenarios import Scenario
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS, INDEX
 from flightfaux.telemetry.csv_sink import CsvSink
-from flightfaux.telemetry.sink import Sink, SinkSet
+from flightfaux.sim.sink import Sink, SinkSet
 
 CONTROL_HZ = 120.0
 DEPARTURE_BANK_RAD = math.radians(80.0)

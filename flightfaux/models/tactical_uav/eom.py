@@ -2,7 +2,7 @@
 
 State x = [u v w p q r phi theta psi h] (body axes, SI, still air so the body
 velocity is also the air-relative velocity), controls = [da de dr thrust_n]
-(rad, rad, rad, N; sign convention in :mod:`flightfaux.aircraft.parameters`).
+(rad, rad, rad, N; sign convention in :mod:`flightfaux.models.tactical_uav.parameters`).
 
 Choices, each the one JSBSim's model (aircraft/tactical_uav) makes too:
 
@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
 
 def air_data(x_in, rho_kgpm3: float) -> tuple[float, float, float, float]:

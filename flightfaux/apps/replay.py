@@ -21,7 +21,7 @@ import numpy as np
 from flightfaux.telemetry.mavlink_sink import MavlinkSink
 from flightfaux.telemetry.progress import Progress
 from flightfaux.telemetry.rerun_sink import POSE_COLUMNS, RerunSink
-from flightfaux.telemetry.sink import Sink, SinkSet
+from flightfaux.sim.sink import Sink, SinkSet
 
 
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)

@@ -9,8 +9,8 @@ from envelope import envelope_states
 from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
-from flightfaux.aircraft import eom
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav import eom
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()
 RHO = isa_density_kgpm3(1000.0)

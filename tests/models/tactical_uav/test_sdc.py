@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from envelope import envelope_states
 
-from flightfaux.aircraft import eom, sdc
-from flightfaux.aircraft.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav import eom, sdc
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 
 P = TacticalUAV()
 RHO = isa_density_kgpm3(1000.0)

@@ -30,10 +30,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from flightfaux import plots, riccati
+from flightfaux import riccati
+from flightfaux.telemetry import plots
 from flightfaux.control import InternalModelControl, RiccatiLaw, cascade, oscillator
 from flightfaux.control.internal_model import augmented
-from flightfaux.examples.registry import ExampleOutput, example, tracking_variant
+from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.models import two_mass
 from flightfaux.sim import Trajectory, simulate
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from flightfaux.aircraft.parameters import TacticalUAV
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
 P = TacticalUAV()
 

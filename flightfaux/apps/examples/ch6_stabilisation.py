@@ -1,7 +1,7 @@
 """Chapter 6, Section 6.1: FPRE stabilisation of the Van der Pol oscillator and the RTAC, Examples 6.1-6.4.
 
 The FPRE counterparts of Examples 5.1-5.4, run through the same runners
-(:mod:`flightfaux.examples.ch5`) with the forward difference Riccati equations
+(:mod:`flightfaux.apps.examples.ch5`) with the forward difference Riccati equations
 (6.3) and (6.7) in place of the algebraic ones, from P0 = Q0 = I.  The
 choices on costs and convergence are those of ``ch5``.
 
@@ -25,9 +25,9 @@ What we find against the thesis:
 
 from __future__ import annotations
 
-from flightfaux.examples import ch5
-from flightfaux.examples.ch5 import RTAC_TOL, rtac_full_state, rtac_output_feedback, vdp_stabilisation
-from flightfaux.examples.registry import ExampleOutput, example
+from flightfaux.apps.examples import ch5
+from flightfaux.apps.examples.ch5 import RTAC_TOL, rtac_full_state, rtac_output_feedback, vdp_stabilisation
+from flightfaux.apps.examples.registry import ExampleOutput, example
 
 # Horizons in steps, read off Figs. 6.1 and 6.4.
 VDP_FULL_STEPS = 1500

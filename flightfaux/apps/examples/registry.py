@@ -74,7 +74,7 @@ def _load_all() -> None:
     import importlib
     import pkgutil
 
-    import flightfaux.examples as pkg
+    import flightfaux.apps.examples as pkg
 
     for info in pkgutil.iter_modules(pkg.__path__):
         if info.name.startswith("ch"):

@@ -1,0 +1,1 @@
+"""Applications: one flight, replay, sweeps, and the thesis's examples and studies."""
