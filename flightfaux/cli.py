@@ -56,10 +56,10 @@ def _example(args) -> int:
 
 
 def _warn_first_compile() -> None:
-    from flightfaux import kernels
-    from flightfaux.autopilot import dual_loop
+    from flightfaux import jit
+    from flightfaux.sim import loop
 
-    if not kernels.on_disk(dual_loop._sdre_step, dual_loop._fpre_step):
+    if not jit.compiled_here(loop.step):
         print("compiling flightfaux's kernels: the first run on this machine takes about a "
               "minute longer", file=sys.stderr, flush=True)
 
@@ -74,11 +74,8 @@ def _fly(args) -> int:
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
     from flightfaux.apps.flight import fly
+    from flightfaux.apps.replay import live_sinks, read_telemetry
     from flightfaux.telemetry.flight_figures import write_flight_figures
-    from flightfaux.apps.replay import read_telemetry
-
-    from flightfaux.telemetry.progress import Progress
-    from flightfaux.apps.replay import live_sinks
 
     sinks = _live_sinks(live_sinks, args)
     out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
@@ -86,8 +83,7 @@ def _fly(args) -> int:
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
     _warn_first_compile()
-    with Progress("fly") as bar:
-        summary = fly(scenario, out, sinks=sinks, progress=bar)
+    summary = fly(scenario, out, sinks=sinks)
     if not args.no_figures:
         _, rows = read_telemetry(out / "telemetry.csv")
         if len(rows):

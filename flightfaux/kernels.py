@@ -12,27 +12,13 @@ them do.  Loops are written out because at these sizes they beat BLAS calls.
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
-from numba import njit
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
-
-
-def on_disk(*dispatchers) -> bool:
-    """Whether each compiled function has a cache index on disk (it then loads, not compiles).
-
-    Reads numba's cache layout, which is not public API: if that changes, say True (the
-    only use is to warn of a long first compile).
-    """
-    try:
-        return all(os.path.exists(d._cache._cache_file._index_path) for d in dispatchers)
-    except AttributeError:
-        return True
+from flightfaux.jit import kernel
 
 
-@njit(**_JIT)
+@kernel
 def matmul(A, B):
     # Row i of the product accumulated as sum_p A[i, p] B[p, :]: the inner loop has no
     # carried dependency, so it vectorises (a dot-product loop is latency-bound).
@@ -47,7 +33,7 @@ def matmul(A, B):
     return out
 
 
-@njit(**_JIT)
+@kernel
 def matvec(A, x):
     n, k = A.shape
     out = np.zeros(n)
@@ -59,7 +45,7 @@ def matvec(A, x):
     return out
 
 
-@njit(**_JIT)
+@kernel
 def frobenius(A):
     s = 0.0
     for v in A.ravel():
@@ -67,7 +53,7 @@ def frobenius(A):
     return math.sqrt(s)
 
 
-@njit(**_JIT)
+@kernel
 def solve(M, R):
     """(X, ok): X = M^-1 R by Gaussian elimination with partial pivoting (LAPACK's getrf/getrs
     without blocking, which these sizes do not need); ok is False for a singular M."""
@@ -102,7 +88,7 @@ def solve(M, R):
     return X, all_finite(X)
 
 
-@njit(**_JIT)
+@kernel
 def all_finite(X):
     for v in X.ravel():
         if not math.isfinite(v):
@@ -110,14 +96,14 @@ def all_finite(X):
     return True
 
 
-@njit(**_JIT)
+@kernel
 def input_weight(B, R2inv):
     """(S, R2^-1 B^T) with S = B R2^-1 B^T, (2.10)."""
     R2inv_Bt = matmul(R2inv, B.T.copy())
     return matmul(B, R2inv_Bt), R2inv_Bt
 
 
-@njit(**_JIT)
+@kernel
 def _riccati_rhs_into(out, P, A, S, R1, PS):
     """out = A^T P + P A - P S P + R1 for symmetric P, S (``PS`` is work space).
 
@@ -139,7 +125,7 @@ def _riccati_rhs_into(out, P, A, S, R1, PS):
             out[j, i] = acc
 
 
-@njit(**_JIT)
+@kernel
 def riccati_rhs(P, A, S, R1):
     """A^T P + P A - P S P + R1 for symmetric P, S: the FPRE's rate (2.46)."""
     out = np.empty_like(P)
@@ -147,7 +133,7 @@ def riccati_rhs(P, A, S, R1):
     return out
 
 
-@njit(**_JIT)
+@kernel
 def care_relative_residual(P, A, S, R1):
     """||A^T P + P A - P S P + R1|| / (2||A^T P|| + ||P S P|| + ||R1||), Frobenius norms."""
     AtP = matmul(A.T.copy(), P)
@@ -157,7 +143,7 @@ def care_relative_residual(P, A, S, R1):
     return frobenius(res) / max(scale, 1e-300)
 
 
-@njit(**_JIT)
+@kernel
 def is_positive_definite(M):
     """Cholesky without storing the factor: True iff the symmetric part of M is positive definite."""
     n = M.shape[0]
@@ -177,14 +163,14 @@ def is_positive_definite(M):
     return True
 
 
-@njit(**_JIT)
+@kernel
 def _sym_index(i, j, n):
     if i > j:
         i, j = j, i
     return i * n - i * (i - 1) // 2 + (j - i)
 
 
-@njit(**_JIT)
+@kernel
 def lyapunov(Acl, Q):
     """(X, ok): X with Acl^T X + X Acl + Q = 0, symmetric Q, the n(n+1)/2 unknowns of X solved
     at once; ok is False where the operator is singular (eigenvalues lambda_i = -lambda_j).
@@ -211,7 +197,7 @@ def lyapunov(Acl, Q):
     return X, ok
 
 
-@njit(**_JIT)
+@kernel
 def care_newton(A, S, R1, P, tol, max_iter):
     """Newton-Kleinman iterations for the CARE (2.10) from a guess P: (P, relative residual, ok).
 
@@ -240,7 +226,7 @@ def care_newton(A, S, R1, P, tol, max_iter):
     return P, res, is_positive_definite(P) and is_positive_definite(-(AtP + AtP.T))
 
 
-@njit(**_JIT)
+@kernel
 def spectral_radius_bound(M):
     """An upper bound on max|eig(M)|: ||M^8||_F^(1/8) (Gelfand), scaled against overflow.
 
@@ -257,7 +243,7 @@ def spectral_radius_bound(M):
     return s * frobenius(X) ** 0.125
 
 
-@njit(**_JIT)
+@kernel
 def rk4_substeps(M, dt, stable_step):
     """Substeps of dt for RK4 on the forward Riccati equation, M = A - S P or its transpose.
 
@@ -271,7 +257,7 @@ def rk4_substeps(M, dt, stable_step):
     return max(1, int(math.ceil(rate * dt / stable_step)))
 
 
-@njit(**_JIT)
+@kernel
 def riccati_rk4(P, A, S, R1, dt, n_sub):
     """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen.
 
@@ -307,14 +293,14 @@ def riccati_rk4(P, A, S, R1, dt, n_sub):
     return P
 
 
-@njit(**_JIT)
+@kernel
 def fpre_rk4(P, A, S, R1, dt, stable_step):
     """RK4 of the forward Riccati equation (2.46) over dt, A and S frozen, sub-stepped
     (:func:`rk4_substeps`)."""
     return riccati_rk4(P, A, S, R1, dt, rk4_substeps(A - matmul(S, P), dt, stable_step))
 
 
-@njit(**_JIT)
+@kernel
 def rk4_linear(M, c, x, dt):
     """One RK4 step of xdot = M x + c with M, c frozen over dt."""
     k1 = matvec(M, x) + c
@@ -324,7 +310,7 @@ def rk4_linear(M, c, x, dt):
     return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-@njit(**_JIT)
+@kernel
 def tracking_terms(A, B, D1, P, R2inv, W, r, d):
     """(K, R2^-1 B^T, S, M, c) of the tracking laws: K = -R2^-1 B^T P (5.59), S = B R2^-1 B^T,
     M = A^T - P S and c = W r - P D1 d, the g-equation's matrix and input (4.27), (6.11)."""
@@ -335,50 +321,13 @@ def tracking_terms(A, B, D1, P, R2inv, W, r, d):
     return K, R2inv_Bt, S, M, c
 
 
-@njit(**_JIT)
-def _sdre_gains(A, S, R2inv_Bt, D1, P, W):
+@kernel
+def sdre_gains(A, S, R2inv_Bt, D1, P, W):
+    """(K, Kr, Kd) of (5.59)-(5.61): K = -R2^-1 B^T P, Kr = -R2^-1 B^T M^-1 W,
+    Kd = R2^-1 B^T M^-1 P D1 with M = A^T - P S (S and R2^-1 B^T from :func:`input_weight`)."""
     M = A.T - matmul(P, S)
     # M^-1 [W, P D1] in one factorisation.
     Y, _ = solve(M, np.hstack((W, matmul(P, D1))))  # a singular M gives non-finite gains
     G = matmul(R2inv_Bt, Y)
     nw = W.shape[1]
     return -matmul(R2inv_Bt, P), -G[:, :nw].copy(), G[:, nw:].copy()
-
-
-@njit(**_JIT)
-def sdre_tracking_gains(A, B, D1, P, R2inv, W):
-    """(K, Kr, Kd) of (5.59)-(5.61): Kr = -R2^-1 B^T M^-1 W, Kd = R2^-1 B^T M^-1 P D1, M = A^T - P S."""
-    S, R2inv_Bt = input_weight(B, R2inv)
-    return _sdre_gains(A, S, R2inv_Bt, D1, P, W)
-
-
-@njit(**_JIT)
-def sdre_tracking_step(A, B, D1, W, R1, R2inv, P_guess, x, r, d, tol, max_iter):
-    """One SDRE tracking step (5.58)-(5.61) with the CARE solved from ``P_guess`` by
-    :func:`care_newton`: (u, P, K, Kr, Kd, ok).  ``ok`` False: P is not certified and
-    the caller must solve the CARE from scratch (u and the gains are then meaningless)."""
-    S, R2inv_Bt = input_weight(B, R2inv)
-    P, _, ok = care_newton(A, S, R1, P_guess, tol, max_iter)
-    if not ok:
-        z = np.zeros((B.shape[1], 1))
-        return np.zeros(B.shape[1]), P, z, z, z, False
-    K, Kr, Kd = _sdre_gains(A, S, R2inv_Bt, D1, P, W)
-    u = matvec(K, x) + matvec(Kr, r) + matvec(Kd, d)
-    return u, P, K, Kr, Kd, True
-
-
-@njit(**_JIT)
-def fpre_tracking_step(A, B, D1, W, R1, R2inv, P, g, g_steady, x, r, d, dt, stable_step):
-    """One FPRE tracking step (6.8)-(6.11), (7.50)-(7.59): (u, P_next, g_next, K, P ok, g ok).
-
-    u = K x + R2^-1 B^T g with P, g of this step; then P and g are integrated over dt
-    with this step's A, B frozen.  ``g_steady`` replaces g by the g-equation's steady
-    state (7.58)-(7.59) first (the default start).  The flags: P_next, g_next finite."""
-    K, R2inv_Bt, S, M, c = tracking_terms(A, B, D1, P, R2inv, W, r, d)
-    if g_steady:
-        g = -solve(M, c.reshape(-1, 1))[0][:, 0]
-    u = matvec(K, x) + matvec(R2inv_Bt, g)
-    # M = (A - S P)^T sizes the RK4 substeps: the product is not formed twice.
-    P_next = riccati_rk4(P, A, S, R1, dt, rk4_substeps(M, dt, stable_step))
-    g_next = rk4_linear(M, c, g, dt)
-    return u, P_next, g_next, K, all_finite(P_next), all_finite(g_next)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from flightfaux import riccati
-from flightfaux.control import Tracking, cascade, oscillator
+from flightfaux.control import Tracking, in_series, oscillator
 from flightfaux.control.internal_model import augmented
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.models import ball_beam, van_der_pol
@@ -109,7 +109,7 @@ def test_dare_of_a_stack_is_the_dare_of_each_point(R2):
     # either side of the 1e-9 acceptance (1.2e-9, 5.7e-10, 1.0e-9), with R2 = 1e8 all are refused:
     # both paths of the stack, the one-call fast path and scipy point by point, are exercised.
     plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
-    im = cascade(oscillator(ch6.VDP_OMEGA_COMMAND), oscillator(ch6.VDP_OMEGA_DISTURBANCE))
+    im = in_series(oscillator(ch6.VDP_OMEGA_COMMAND), oscillator(ch6.VDP_OMEGA_DISTURBANCE))
     X = np.array([ch6.VDP_IM_X0, [3.0, -2.0], [-8.0, 1.0]])
     A, B = augmented(plant.A(X), plant.B(X), plant.H, im)
     R1 = np.eye(6)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from flightfaux import kernels, riccati
 from flightfaux.models.tactical_uav import sdc
 from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
-from flightfaux.autopilot.dual_loop import _outer_matrices
+from flightfaux.autopilot.dual_loop import outer_matrices
 from flightfaux.control.gains import RiccatiLaw
 
 
@@ -35,7 +35,7 @@ def aircraft_problems():
                                    (60.0, -0.5, -0.2, 0.1, -0.7, -0.05)):
         A, B = sdc.inner_sdc(k, np.array([u, 0.3, w, p, q, 0.05]))
         out.append((A, B, R1_in, R2_in))
-        A, B = _outer_matrices(u, phi, theta)
+        A, B, _ = outer_matrices(np.array([phi, theta, 0.0, 1000.0]), np.array([u]), np.zeros(0))
         out.append((A, B, R1_out, R2_out))
     return out
 
@@ -161,26 +161,16 @@ def test_spectral_radius_bound_is_exact_for_a_structural_mode():
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_sdre_tracking_gains_are_the_closed_forms(seed):
+def test_sdre_gains_are_the_closed_forms(seed):
     rng = np.random.default_rng(seed)
     A, B, R1, R2 = random_system(rng, 4, 2)
     P = sla.solve_continuous_are(A, B, R1, R2)
     D1, W = rng.normal(size=(4, 3)), rng.normal(size=(4, 2))
-    K, Kr, Kd = kernels.sdre_tracking_gains(A, B, D1, P, np.linalg.inv(R2), W)
+    S, R2inv_Bt = kernels.input_weight(B, np.linalg.inv(R2))
+    K, Kr, Kd = kernels.sdre_gains(A, S, R2inv_Bt, D1, P, W)
     Minv = np.linalg.inv(A.T - P @ S_of(B, R2))
     R2inv_Bt = np.linalg.solve(R2, B.T)
     # (5.59)-(5.61) by numpy; same arithmetic in a different order: 1e-10 relative.
     assert np.allclose(K, -R2inv_Bt @ P, rtol=1e-10, atol=1e-12)
     assert np.allclose(Kr, -R2inv_Bt @ Minv @ W, rtol=1e-10, atol=1e-12)
     assert np.allclose(Kd, R2inv_Bt @ Minv @ P @ D1, rtol=1e-10, atol=1e-12)
-
-
-def test_on_disk_tells_a_compiled_function_from_one_still_to_compile(tmp_path, monkeypatch):
-    (tmp_path / "tiny_kernel.py").write_text(
-        "from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2.0 * x\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    import tiny_kernel
-
-    assert not kernels.on_disk(tiny_kernel.twice)  # nothing compiled in this fresh folder yet
-    assert tiny_kernel.twice(1.5) == 3.0
-    assert kernels.on_disk(tiny_kernel.twice)

@@ -1,44 +1,64 @@
-"""The dual-loop tracking autopilot of Section 7.2, built from the core's Tracking policy.
+"""The dual-loop tracking autopilot of Section 7.2: the core's Tracking law in two loops, as a
+:class:`~flightfaux.control.cascade.Cascade`.
 
 Outer loop (7.26)-(7.30): x_out = [phi theta psi h], A_out = 0, tracking the
-command generator's r_out; its output is the inner loop's reference.
+commands [phi theta psi h]; its input is the inner loop's reference.
 Inner loop (7.15)-(7.25): x_in = [u v w p q r] tracking r_in, with the gravity
 terms d_in measured from the attitude, giving [da de dr thrust_n].
 
-Both loops are the core's :class:`~flightfaux.control.tracking.Tracking`,
-unchanged: SDRE (7.31)-(7.45) or FPRE with the g-equation (7.50)-(7.59).
+Both loops are the core's Tracking law, unchanged: SDRE (7.31)-(7.45) or FPRE with
+the g-equation (7.50)-(7.59).  What is the UAV's here is the link between the loops
+(:func:`outer_inputs`, :func:`inner_inputs`, :func:`output`) and the two loop models.
 
 Airspeed.  The thesis's outer loop lists u among its controls, but with A_out = 0
 and R2,out weighting u, its optimal u command is pulled towards zero, not to the
 cruise speed.  Here the outer loop controls [v w p q r] and is scheduled on the
-measured u, factored into A_out as u sin(theta)/theta (so altitude is flown
-through pitch); its model is still the exact kinematics (7.7)-(7.10).  The inner loop's u reference
-is the airspeed command resolved on the body x axis, u_cmd = V_cmd cos(alpha)
-cos(beta), with alpha and beta measured.
+measured u, an explicit input of the loop (the model's schedule w = [u]), factored
+into A_out as u sin(theta)/theta (so altitude is flown through pitch); its model is
+still the exact kinematics (7.7)-(7.10).  The inner loop's u reference is the
+airspeed command resolved on the body x axis, u_cmd = V_cmd cos(alpha) cos(beta),
+with alpha and beta measured.
 
 Trim feed-forward.  Both laws penalise the whole input (u^T R2 u), so in a
 steady turn they would trade tracking error against the elevator and thrust the
 turn needs.  Each loop's input is therefore split into the steady-turn value
-from the command generator and a deviation, u = u_ref + du; B u_ref enters the
+(:func:`reference_table`) and a deviation, u = u_ref + du; B u_ref enters the
 model as a known disturbance (D1 gains the columns of B), the laws optimise du,
 and Kd of (5.61) / the P D1 d term of (6.11) carry u_ref forward.  This is the
 core's disturbance channel used as it stands, not a change to the laws.
+
+The reference the autopilot follows is one vector per step, :data:`REFERENCE_NAMES`:
+the commands, the feed-forward of both loops and the airspeed command.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-from flightfaux import kernels, riccati
+from flightfaux.control.cascade import Cascade, Link
+from flightfaux.control.tracking import Tracking
+from flightfaux.jit import kernel
+from flightfaux.models.base import PseudoLinearModel
 from flightfaux.models.tactical_uav import eom, sdc
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.control.policy import Observation
-from flightfaux.control.tracking import Tracking
-from flightfaux.models.base import PseudoLinearModel
+from flightfaux.models.tactical_uav.state import StateIndex
+from flightfaux.models.tactical_uav.trim import level_turn_trim
+
+# Where the reference vector holds what (ints: compiled code slices with them).
+OUTER_FF, INNER_FF, AIRSPEED = 4, 9, 13  # [phi theta psi h | v w p q r | da de dr T | V]
+REFERENCE_NAMES = ("phi_cmd_rad", "theta_cmd_rad", "psi_cmd_rad", "h_cmd_m",
+                   "v_ref_mps", "w_ref_mps", "p_ref_radps", "q_ref_radps", "r_ref_radps",
+                   "aileron_ref_rad", "elevator_ref_rad", "rudder_ref_rad", "thrust_ref_n",
+                   "airspeed_cmd_mps")
+INNER_REFERENCE_NAMES = ("u_cmd_mps", "v_cmd_mps", "w_cmd_mps", "p_cmd_radps", "q_cmd_radps",
+                         "r_cmd_radps")
+# The state's indices as module constants: compiled code reads ints, not class attributes.
+_U, _R, _PHI, _THETA, _H = StateIndex.u, StateIndex.r, StateIndex.phi, StateIndex.theta, StateIndex.h_m
+_ALPHA, _BETA = StateIndex.alpha_rad, StateIndex.beta_rad
 
 
 @dataclass(frozen=True)
@@ -66,208 +86,147 @@ THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2,
                          R1_out=(3e4, 2e4, 1e4, 1e4), R2_out=(1e2, 2e3, 1.5e-3, 1.5e-3, 1.5e-3))
 
 
-class _MeasuredSpeed:
-    """The body-axis speed u the outer SDC is scheduled on; the autopilot sets it each step."""
+# ---- the two loop models ------------------------------------------------------------------
 
-    u_mps: float = 0.0
+@kernel
+def outer_matrices(x, w, consts):
+    """A_out of (7.28) with the measured u = w[0] as u sin(theta)/theta in its (h, theta)
+    entry; B_out[:, 1:] of (7.30), the columns of the outer inputs [v w p q r]; D1 = B
+    (the feed-forward enters where the inputs do)."""
+    A = np.zeros((4, 4))
+    theta = x[1]
+    A[3, 1] = w[0] * (math.sin(theta) / theta if theta != 0.0 else 1.0)
+    B = sdc.outer_B(x[0], theta)[:, 1:].copy()
+    return A, B, B
 
 
-def outer_model_airspeed_held(speed: _MeasuredSpeed) -> PseudoLinearModel:
-    """(7.28) with u measured: A_out(x) carries u sin(theta) in its (h, theta) entry.
+@kernel
+def inner_matrices(x, w, consts):
+    """A_in, B_in of (7.18)-(7.23) (:func:`sdc.inner_sdc` on the constants), and
+    D1 = [I6, B_in]: the gravity terms and the trim inputs u_ref enter as disturbances."""
+    A, B = sdc.inner_sdc(consts, x)
+    D1 = np.zeros((6, 6 + B.shape[1]))
+    for i in range(6):
+        D1[i, i] = 1.0
+        D1[i, 6:] = B[i]
+    return A, B, D1
+
+
+def _from_kernel(matrices, consts, index: int):
+    return lambda x, t=0.0, w=np.zeros(0): matrices(x, w, consts)[index]
+
+
+def outer_model() -> PseudoLinearModel:
+    """(7.28) scheduled on the measured u: A_out(x, u) carries u sin(theta) in its (h, theta) entry.
 
     hdot = u sin(theta) - v sin(phi) cos(theta) - w cos(phi) cos(theta) (7.10)
     is factored with (u sin(theta)/theta) theta in A_out, so the law sees that
     pitch changes altitude; inputs are dv = [v w p q r] - their steady-turn values,
     whose reference values enter as the disturbance d through B_out[:, 1:].
     """
-    def A(x, t=0.0):
-        return _outer_matrices(speed.u_mps, x[0], x[1])[0]
+    consts = np.zeros(0)
 
-    def B(x, t=0.0):
-        return _outer_matrices(speed.u_mps, x[0], x[1])[1]
-
-    def f(x, du, d, t):
-        return sdc.outer_B(x[0], x[1]) @ np.concatenate([[speed.u_mps], du + d])
+    def f(x, du, d, t, w):
+        return sdc.outer_B(x[0], x[1]) @ np.concatenate([w[:1], du + d])
 
     return PseudoLinearModel(
-        name="tactical_uav_outer_airspeed_held", f=f, sdc={"A": A}, input_matrix=B,
-        disturbance_matrix=B, H=np.eye(4), state_names=sdc.OUTER_STATE_NAMES,
+        name="tactical_uav_outer_airspeed_scheduled", f=f,
+        sdc={"A": _from_kernel(outer_matrices, consts, 0)},
+        input_matrix=_from_kernel(outer_matrices, consts, 1),
+        disturbance_matrix=_from_kernel(outer_matrices, consts, 2), H=np.eye(4),
+        state_names=sdc.OUTER_STATE_NAMES,
         input_names=tuple(f"d{n}" for n in sdc.INNER_STATE_NAMES[1:]),
-        disturbance_names=tuple(f"{n}_ref" for n in sdc.INNER_STATE_NAMES[1:]), exact={"A"})
+        disturbance_names=tuple(f"{n}_ref" for n in sdc.INNER_STATE_NAMES[1:]),
+        exact={"A"}, schedule_names=("u_mps",), kernel=(outer_matrices, consts))
 
 
-def inner_model_with_trim(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
+def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
     """The inner model (7.17) with d = [gravity (7.25); u_ref] and D1 = [I6, B_in(x)]; inputs du."""
     base = sdc.inner_model(params, rho_kgpm3)
+    consts = sdc.sdc_constants(params, rho_kgpm3)
 
     def f(x, du, d, t):
         return base.f(x, du + d[6:], d[:6], t)
 
+    def checked(index):
+        plain = _from_kernel(inner_matrices, consts, index)
+        return lambda x, t=0.0: plain(sdc.checked_state(x), t)
+
     return PseudoLinearModel(
-        name="tactical_uav_inner_with_trim", f=f, sdc=base.sdc, input_matrix=base.input_matrix,
-        disturbance_matrix=lambda x, t=0.0: _inner_D1(base.input_matrix(x, t)),
-        H=np.eye(6), state_names=base.state_names,
-        input_names=tuple(f"d{n}" for n in base.input_names),
+        name="tactical_uav_inner_with_trim", f=f, sdc={"A": checked(0)},
+        input_matrix=checked(1), disturbance_matrix=checked(2), H=np.eye(6),
+        state_names=base.state_names, input_names=tuple(f"d{n}" for n in base.input_names),
         disturbance_names=tuple(base.disturbance_names) + tuple(f"{n}_ref" for n in base.input_names),
-        params=base.params)
+        params=base.params, kernel=(inner_matrices, consts))
 
 
-@njit(cache=True, nogil=True)
-def _outer_matrices(u_mps, phi, theta):
-    """A_out of (7.28) with u measured, u sin(theta)/theta in its (h, theta) entry, and
-    B_out[:, 1:] of (7.30), the columns of the outer inputs [v w p q r]."""
-    A = np.zeros((4, 4))
-    A[3, 1] = u_mps * (math.sin(theta) / theta if theta != 0.0 else 1.0)
-    return A, sdc.outer_B(phi, theta)[:, 1:].copy()
+# ---- the link between the loops ---------------------------------------------------------
+
+class LinkState(NamedTuple):
+    g_mps2: float
+    lo: np.ndarray  # limits of [da de dr thrust_n]
+    hi: np.ndarray
 
 
-@njit(cache=True, nogil=True)
-def _inner_D1(B_in):
-    """D1 = [I6, B_in]: the gravity terms and the trim inputs u_ref enter as disturbances."""
-    D1 = np.zeros((6, 6 + B_in.shape[1]))
-    for i in range(6):
-        D1[i, i] = 1.0
-        D1[i, 6:] = B_in[i]
-    return D1
+@kernel
+def outer_inputs(link, y, r):
+    """The outer loop's (x, r, d, w): the attitude and altitude, their commands, the steady
+    turn's [v w p q r] as the disturbance, and the measured u it is scheduled on."""
+    return y[_PHI:_H + 1].copy(), r[:OUTER_FF].copy(), r[OUTER_FF:INNER_FF].copy(), y[_U:_U + 1].copy()
 
 
-@njit(cache=True, nogil=True)
-def _inner_reference(g_mps2, x_out, vwpqr, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad):
-    """(r_in, d_in): r_in = [V_cmd cos(alpha) cos(beta), the outer loop's v w p q r];
-    d_in = [gravity (7.25); u_ref]."""
+@kernel
+def inner_inputs(link, y, r, du_outer):
+    """The inner loop's (x, r, d, w): r_in = [V_cmd cos(alpha) cos(beta), the outer loop's
+    v w p q r] and d_in = [gravity (7.25); u_ref]."""
     r_in = np.empty(6)
-    r_in[0] = airspeed_cmd_mps * math.cos(alpha_rad) * math.cos(beta_rad)
-    r_in[1:] = vwpqr
-    d_in = np.zeros(6 + u_in_ref.size)
-    d_in[:3] = eom.gravity_body_mps2(g_mps2, x_out[0], x_out[1])
-    d_in[6:] = u_in_ref
-    return r_in, d_in
+    r_in[0] = r[AIRSPEED] * math.cos(y[_ALPHA]) * math.cos(y[_BETA])
+    r_in[1:] = r[OUTER_FF:INNER_FF] + du_outer
+    d_in = np.zeros(6 + AIRSPEED - INNER_FF)
+    d_in[:3] = eom.gravity_body_mps2(link.g_mps2, y[_PHI], y[_THETA])
+    d_in[6:] = r[INNER_FF:AIRSPEED]
+    return y[_U:_R + 1].copy(), r_in, d_in, np.zeros(0)
 
 
-@njit(cache=True, nogil=True)
-def _clipped(controls, lo, hi):
-    out = np.minimum(np.maximum(controls, lo), hi)
-    return out, bool(np.any(out != controls))
+@kernel
+def output(link, y, r, du_inner):
+    """[da de dr thrust_n] = the steady turn's inputs + the inner loop's deviation."""
+    return r[INNER_FF:AIRSPEED] + du_inner
 
 
-@njit(cache=True, nogil=True)
-def _sdre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, W_i, R1_i, R2inv_i, P_i, x_in, x_out,
-               r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad, lo, hi, tol,
-               max_iter):
-    """Both SDRE loops of one control step, compiled: the same kernels as Tracking's.
-    Returns (ok, controls, r_in, saturated, (P, K, Kr, Kd) outer, (P, K, Kr, Kd) inner)."""
-    A_o, B_o = _outer_matrices(x_in[0], x_out[0], x_out[1])
-    du_o, P_o, K_o, Kr_o, Kd_o, ok_o = kernels.sdre_tracking_step(
-        A_o, B_o, B_o, W_o, R1_o, R2inv_o, P_o, x_out, r_out, u_out_ref, tol, max_iter)
-    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
-                                  alpha_rad, beta_rad)
-    A_i, B_i = sdc.inner_sdc(k_sdc, x_in)
-    du_i, P_i, K_i, Kr_i, Kd_i, ok_i = kernels.sdre_tracking_step(
-        A_i, B_i, _inner_D1(B_i), W_i, R1_i, R2inv_i, P_i, x_in, r_in, d_in, tol, max_iter)
-    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
-    return (ok_o and ok_i, controls, r_in, saturated, (P_o, K_o, Kr_o, Kd_o),
-            (P_i, K_i, Kr_i, Kd_i))
+def autopilot(kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
+              update_every: int = 1, weights: Weights = Weights(),
+              compiled: bool = True) -> Cascade:
+    """The dual-loop autopilot with ``kind`` ("sdre" or "fpre") in both loops."""
+    outer = Tracking(outer_model(), kind, np.diag(weights.R1_out), np.diag(weights.R2_out),
+                     dt=dt_s, update_every=update_every)
+    inner = Tracking(inner_model(params, rho_kgpm3), kind, np.diag(weights.R1_in),
+                     np.diag(weights.R2_in), dt=dt_s, update_every=update_every)
+    link = Link(LinkState(params.g_mps2, np.array(params.controls_min),
+                          np.array(params.controls_max)),
+                outer_inputs, inner_inputs, output, INNER_REFERENCE_NAMES)
+    return Cascade(outer, inner, link, compiled=compiled)
 
 
-@njit(cache=True, nogil=True)
-def _held_step(g_mps2, K_o, Kr_o, Kd_o, K_i, Kr_i, Kd_i, x_in, x_out, r_out, u_out_ref, u_in_ref,
-               airspeed_cmd_mps, alpha_rad, beta_rad, lo, hi):
-    """Both SDRE loops between gain updates: u = K x + Kr r + Kd d with the held gains (5.58).
-    Returns (controls, r_in, saturated)."""
-    du_o = kernels.matvec(K_o, x_out) + kernels.matvec(Kr_o, r_out) + kernels.matvec(Kd_o, u_out_ref)
-    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
-                                  alpha_rad, beta_rad)
-    du_i = kernels.matvec(K_i, x_in) + kernels.matvec(Kr_i, r_in) + kernels.matvec(Kd_i, d_in)
-    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
-    return controls, r_in, saturated
-
-
-@njit(cache=True, nogil=True)
-def _fpre_step(k_sdc, g_mps2, W_o, R1_o, R2inv_o, P_o, g_o, W_i, R1_i, R2inv_i, P_i, g_i,
-               g_steady, x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad,
-               beta_rad, lo, hi, dt, stable_step):
-    """Both FPRE loops of one control step, compiled: the same kernels as Tracking's.
-    Returns (controls, r_in, saturated, (P_next, g_next, K, P ok, g ok) outer, the same inner)."""
-    A_o, B_o = _outer_matrices(x_in[0], x_out[0], x_out[1])
-    du_o, P_o, g_o, K_o, Pok_o, gok_o = kernels.fpre_tracking_step(
-        A_o, B_o, B_o, W_o, R1_o, R2inv_o, P_o, g_o, g_steady, x_out, r_out, u_out_ref, dt,
-        stable_step)
-    r_in, d_in = _inner_reference(g_mps2, x_out, u_out_ref + du_o, u_in_ref, airspeed_cmd_mps,
-                                  alpha_rad, beta_rad)
-    A_i, B_i = sdc.inner_sdc(k_sdc, x_in)
-    du_i, P_i, g_i, K_i, Pok_i, gok_i = kernels.fpre_tracking_step(
-        A_i, B_i, _inner_D1(B_i), W_i, R1_i, R2inv_i, P_i, g_i, g_steady, x_in, r_in, d_in, dt,
-        stable_step)
-    controls, saturated = _clipped(u_in_ref + du_i, lo, hi)
-    return (controls, r_in, saturated, (P_o, g_o, K_o, Pok_o, gok_o),
-            (P_i, g_i, K_i, Pok_i, gok_i))
-
-
-class DualLoopAutopilot:
-    """Outer and inner Tracking policies in cascade, run at every control step.
-
-    A step runs as one compiled call (:func:`_sdre_step`, :func:`_held_step` between
-    SDRE gain updates when ``update_every`` > 1, :func:`_fpre_step`) built from the same
-    kernels as :class:`Tracking`, reading and writing the two policies' state.  The
-    policies themselves run the steps the compiled calls do not cover: the first (the
-    CAREs from scratch) and any step whose Newton solve cannot be certified.
-    """
-
-    def __init__(self, kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
-                 update_every: int = 1, weights: Weights = Weights()):
-        self.params = params
-        self.kind = kind
-        self.inner = Tracking(inner_model_with_trim(params, rho_kgpm3), kind, np.diag(weights.R1_in),
-                              np.diag(weights.R2_in), dt=dt_s, update_every=update_every)
-        self.speed = _MeasuredSpeed()
-        self.outer = Tracking(outer_model_airspeed_held(self.speed), kind, np.diag(weights.R1_out),
-                              np.diag(weights.R2_out), dt=dt_s, update_every=update_every)
-        self.lo = params.controls_min
-        self.hi = params.controls_max
-        self._k_sdc = sdc.sdc_constants(params, rho_kgpm3)
-        self.update_every = update_every
-        self._compiled = True  # False: every step through the Tracking policies (tests compare)
-
-    def reset(self) -> None:
-        self.inner.reset()
-        self.outer.reset()
-
-    def __call__(self, k: int, t: float, x_in, x_out, r_out, u_out_ref, u_in_ref,
-                 airspeed_cmd_mps: float, alpha_rad: float, beta_rad: float):
-        """(controls [da de dr T] clipped to the limits, r_in [u v w p q r], saturated?)."""
-        self.speed.u_mps = float(x_in[0])
-        o, i = self.outer, self.inner
-        lo, li = o.laws[0], i.laws[0]
-        args = (x_in, x_out, r_out, u_out_ref, u_in_ref, airspeed_cmd_mps, alpha_rad, beta_rad,
-                self.lo, self.hi)
-        if self._compiled and lo.P is not None and li.P is not None:
-            g = self.params.g_mps2
-            if self.kind == "sdre" and k % self.update_every and i.K is not None:
-                return _held_step(g, o.K, o.Kr, o.Kd, i.K, i.Kr, i.Kd, *args)
-            if self.kind == "sdre":
-                ok, controls, r_in, saturated, outer, inner = _sdre_step(
-                    self._k_sdc, g, o.W, lo.R1, lo.R2inv, lo.P, i.W, li.R1, li.R2inv, li.P, *args,
-                    riccati.NEWTON_TOL, riccati.NEWTON_MAX_ITER)
-                if ok:
-                    o.take_gains(*outer)
-                    i.take_gains(*inner)
-                    return controls, r_in, saturated
-            else:
-                controls, r_in, saturated, outer, inner = _fpre_step(
-                    self._k_sdc, g, o.W, lo.R1, lo.R2inv, lo.P, o.g_or_zero, i.W, li.R1,
-                    li.R2inv, li.P, i.g_or_zero, o.g is None, *args, o.dt, riccati.RK4_STABLE_STEP)
-                o.advance(*outer, t)
-                i.advance(*inner, t)
-                return controls, r_in, saturated
-        vwpqr = u_out_ref + o(Observation(k, t, x_out, x_out, r_out, u_out_ref))
-        r_in, d_in = _inner_reference(self.params.g_mps2, x_out, vwpqr, u_in_ref, airspeed_cmd_mps,
-                                      alpha_rad, beta_rad)
-        controls, saturated = _clipped(u_in_ref + i(Observation(k, t, x_in, x_in, r_in, d_in)),
-                                       self.lo, self.hi)
-        return controls, r_in, saturated
-
-    def diagnostics(self) -> dict[str, float]:
-        i, o = self.inner.diagnostics(), self.outer.diagnostics()
-        return {"P_in_norm": i["P_norm"], "P_out_norm": o["P_norm"], "K_in_norm": i["K_norm"],
-                "K_out_norm": o["K_norm"],
-                "riccati_failures": i["P_failures"] + o["P_failures"]}
+def reference_table(params: TacticalUAV, rho_kgpm3: float, phi_rad, psi_rad, h_m,
+                    airspeed_mps: float) -> np.ndarray:
+    """The autopilot's reference (:data:`REFERENCE_NAMES`) for level flight along the bank,
+    heading and altitude commands given per step: theta and the feed-forward of both loops
+    from the steady level turn at each bank (:func:`level_turn_trim`), tan(theta) =
+    tan(alpha) cos(phi)."""
+    phi = np.asarray(phi_rad, dtype=float)
+    banks, where = np.unique(phi, return_inverse=True)  # a roll-in has few distinct banks
+    trims = [None] * banks.size
+    guess = None
+    for i in np.argsort(np.abs(banks)):  # from level flight outwards, each warm-starting the next
+        trims[i] = level_turn_trim(params, airspeed_mps, banks[i], rho_kgpm3, guess)
+        guess = [trims[i].alpha_rad, trims[i].controls[1], trims[i].controls[3]]
+    table = np.empty((phi.size, len(REFERENCE_NAMES)))
+    table[:, 0] = phi
+    table[:, 1] = np.array([tr.theta_rad for tr in trims])[where]
+    table[:, 2] = psi_rad
+    table[:, 3] = h_m
+    table[:, OUTER_FF:INNER_FF] = np.array([tr.x_in[1:] for tr in trims])[where]
+    table[:, INNER_FF:AIRSPEED] = np.array([tr.controls for tr in trims])[where]
+    table[:, AIRSPEED] = airspeed_mps
+    return table

@@ -128,6 +128,12 @@ class RiccatiLaw:
             return P_now
         if self.kind == "fixed" and self.P is not None:
             return self.P
+        return self.solve(A, B, t)
+
+    def solve(self, A: np.ndarray, B: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Solve the algebraic equation at this point (from the last P where there is one) and
+        take the answer; where it has no stabilising solution keep the last good P, count the
+        failure and keep the reason.  Raises RiccatiError when there is no P to keep."""
         try:
             self.accept(self._solve(A, B))
         except riccati.RiccatiError as exc:

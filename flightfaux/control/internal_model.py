@@ -50,10 +50,10 @@ def oscillator(omega_rad_per_sample: float) -> InternalModel:
                          np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]))
 
 
-def cascade(*models: InternalModel) -> InternalModel:
+def in_series(*models: InternalModel) -> InternalModel:
     """Series connection z -> IM_1 -> IM_2 -> ...; its characteristic polynomial is the product."""
     if not models:
-        raise ValueError("cascade needs at least one internal model")
+        raise ValueError("in_series needs at least one internal model")
     out = models[0]
     for nxt in models[1:]:
         n1, n2 = out.n, nxt.n

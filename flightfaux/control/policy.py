@@ -25,6 +25,7 @@ class Observation:
     x: np.ndarray | None = None
     r: np.ndarray | None = None
     d: np.ndarray | None = None
+    w: np.ndarray | None = None  # what the model's matrices are scheduled on, besides x
 
 
 class Policy:
@@ -45,6 +46,10 @@ class Policy:
 
     def __call__(self, obs: Observation) -> np.ndarray:  # pragma: no cover - contract
         raise NotImplementedError(f"{type(self).__name__} must implement __call__")
+
+    def resolve(self, status: int, t: float) -> None:
+        """Mend what a compiled step of this policy reported (``status``), or raise."""
+        raise NotImplementedError(f"{type(self).__name__} runs no compiled step")
 
     def diagnostics(self) -> dict[str, float]:
         """Scalars of the step just taken: ||P||_F per law, and the failure counts.

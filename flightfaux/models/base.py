@@ -9,8 +9,8 @@ together with one or more pseudo-linear factorisations of it,
     f(x, u, d, t) = A(x, t) x + B(x, t) u + D1(x, t) d          (5.3), (5.51)
 
 which the thesis calls SDC (state-dependent coefficient) parameterisations.
-A plant may carry several of them (e.g. ``"A1"``, ``"A2"``), their affine
-combinations (5.5), and the Jacobian pseudo-linear model ``"AJ"`` (5.7)-(5.8),
+A plant may carry several of them (e.g. ``"A1"``, ``"A2"``), and the Jacobian
+pseudo-linear model ``"AJ"`` (5.7)-(5.8),
 which is *not* an exact factorisation: A_J(x) x only approximates f(x).
 
 Controllers never call a plant's equations directly; they see a
@@ -93,6 +93,13 @@ class PseudoLinearModel:
         ``None`` for continuous time; otherwise the Euler sample time Ts of
         (3.62), in which case ``A``, ``B``, ``D1`` return the discrete matrices
         and :meth:`step` is the discrete truth model.
+    schedule_names:
+        Names of measured quantities outside the state that the matrices also depend
+        on (an aircraft loop scheduled on airspeed); the matrix functions then take
+        them as a third argument w, ``A(x, t, w)``.
+    kernel:
+        Optionally ``(matrices, constants)``: a compiled ``matrices(x, w, constants)
+        -> (A, B, D1)`` of the same factorisation, for compiled loops.
     """
 
     name: str
@@ -109,6 +116,8 @@ class PseudoLinearModel:
     selected: str | None = None
     discrete_dt: float | None = None
     params: Mapping[str, float] = field(default_factory=dict)
+    schedule_names: Sequence[str] = ()
+    kernel: tuple[Callable, np.ndarray] | None = None
 
     def __post_init__(self):
         if not self.sdc:
@@ -151,19 +160,9 @@ class PseudoLinearModel:
 
     # ---- choosing a factorisation ---------------------------------------
     def using(self, name: str) -> PseudoLinearModel:
-        """The same plant with ``name`` as the parameterisation ``A`` returns."""
-        return replace(self, selected=name)
-
-    def affine(self, alpha: float, first: str, second: str) -> PseudoLinearModel:
-        """The affine combination alpha*A_first + (1-alpha)*A_second of (5.5), selected."""
-        A1, A2 = self.sdc[first], self.sdc[second]
-        label = f"{alpha:g}*{first}+{1 - alpha:g}*{second}"
-
-        def A(x, t=0.0):
-            return alpha * A1(x, t) + (1.0 - alpha) * A2(x, t)
-
-        exact = self.exact | ({label} if {first, second} <= self.exact else set())
-        return replace(self, sdc={**self.sdc, label: A}, selected=label, exact=exact)
+        """The same plant with ``name`` as the parameterisation ``A`` returns (a compiled
+        ``kernel`` is of the selected one, so another choice leaves none)."""
+        return replace(self, selected=name, kernel=self.kernel if name == self.selected else None)
 
     def euler(self, Ts: float) -> PseudoLinearModel:
         """The Euler-discretised plant of (3.60)-(3.62): A = I + Ts A_c, B = Ts B_c, D1 = Ts D1_c."""
@@ -174,51 +173,70 @@ class PseudoLinearModel:
         return replace(self, discrete_dt=float(Ts))
 
     # ---- the matrices a controller sees --------------------------------
-    def A(self, x, t: float = 0.0) -> np.ndarray:
-        Ac = self.A_continuous(x, t)
+    def A(self, x, t: float = 0.0, w=None) -> np.ndarray:
+        Ac = self.A_continuous(x, t, w=w)
         if self.discrete_dt is None:
             return Ac
         return np.eye(self.n) + self.discrete_dt * Ac
 
-    def B(self, x, t: float = 0.0) -> np.ndarray:
-        Bc = self.B_continuous(x, t)
+    def B(self, x, t: float = 0.0, w=None) -> np.ndarray:
+        Bc = self.B_continuous(x, t, w)
         return Bc if self.discrete_dt is None else self.discrete_dt * Bc
 
-    def D1(self, x, t: float = 0.0) -> np.ndarray:
-        Dc = self.D1_continuous(x, t)
+    def D1(self, x, t: float = 0.0, w=None) -> np.ndarray:
+        Dc = self.D1_continuous(x, t, w)
         return Dc if self.discrete_dt is None else self.discrete_dt * Dc
+
+    def matrices(self, x, t: float = 0.0, w=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B, D1) at x (and the schedule w), as a controller uses them each step: from the
+        compiled ``kernel`` in one call where there is one."""
+        if self.kernel is None or self.is_discrete:
+            return self.A(x, t, w), self.B(x, t, w), self.D1(x, t, w)
+        matrices, constants = self.kernel
+        w = np.zeros(0) if w is None else np.asarray(w, dtype=float)
+        return matrices(np.ascontiguousarray(x, dtype=float), w, constants)
 
     def C(self, x) -> np.ndarray:
         if self.measurement is None:
             return np.eye(self.n)
         return np.atleast_2d(np.asarray(self.measurement(np.asarray(x, dtype=float)), dtype=float))
 
-    def A_continuous(self, x, t: float = 0.0, name: str | None = None) -> np.ndarray:
-        return np.asarray(self.sdc[name or self.selected](np.asarray(x, dtype=float), t), dtype=float)
+    def _args(self, x, t, w) -> tuple:
+        x = np.asarray(x, dtype=float)
+        if not self.schedule_names:
+            return x, t
+        if w is None:
+            raise ValueError(f"{self.name}: the matrices are scheduled on "
+                             f"{', '.join(self.schedule_names)}; give w")
+        return x, t, np.asarray(w, dtype=float)
 
-    def B_continuous(self, x, t: float = 0.0) -> np.ndarray:
-        return _columns(self.input_matrix(np.asarray(x, dtype=float), t), self.n, self.m)
+    def A_continuous(self, x, t: float = 0.0, name: str | None = None, w=None) -> np.ndarray:
+        return np.asarray(self.sdc[name or self.selected](*self._args(x, t, w)), dtype=float)
 
-    def D1_continuous(self, x, t: float = 0.0) -> np.ndarray:
+    def B_continuous(self, x, t: float = 0.0, w=None) -> np.ndarray:
+        return _columns(self.input_matrix(*self._args(x, t, w)), self.n, self.m)
+
+    def D1_continuous(self, x, t: float = 0.0, w=None) -> np.ndarray:
         if self.disturbance_matrix is None:
             return np.zeros((self.n, self.p))
-        return _columns(self.disturbance_matrix(np.asarray(x, dtype=float), t), self.n, self.p)
+        return _columns(self.disturbance_matrix(*self._args(x, t, w)), self.n, self.p)
 
     # ---- the truth -----------------------------------------------------
-    def rhs(self, x, u, d=None, t: float = 0.0) -> np.ndarray:
-        """True continuous-time right-hand side f(x, u, d, t)."""
-        x = np.asarray(x, dtype=float)
+    def rhs(self, x, u, d=None, t: float = 0.0, w=None) -> np.ndarray:
+        """True continuous-time right-hand side f(x, u, d, t) (f(x, u, d, t, w) when scheduled)."""
+        x, t, *w = self._args(x, t, w)
         u = np.atleast_1d(np.asarray(u, dtype=float))
         d = np.zeros(self.p) if d is None else np.atleast_1d(np.asarray(d, dtype=float))
-        return np.asarray(self.f(x, u, d, t), dtype=float)
+        return np.asarray(self.f(x, u, d, t, *w), dtype=float)
 
-    def pseudo_linear_rhs(self, x, u, d=None, t: float = 0.0, name: str | None = None) -> np.ndarray:
+    def pseudo_linear_rhs(self, x, u, d=None, t: float = 0.0, name: str | None = None,
+                          w=None) -> np.ndarray:
         """A(x)x + B(x)u + D1(x)d in continuous time with parameterisation ``name``."""
         x = np.asarray(x, dtype=float)
         u = np.atleast_1d(np.asarray(u, dtype=float))
         d = np.zeros(self.p) if d is None else np.atleast_1d(np.asarray(d, dtype=float))
-        return (self.A_continuous(x, t, name) @ x + self.B_continuous(x, t) @ u
-                + self.D1_continuous(x, t) @ d)
+        return (self.A_continuous(x, t, name, w) @ x + self.B_continuous(x, t, w) @ u
+                + self.D1_continuous(x, t, w) @ d)
 
     def step(self, x, u, d=None, t: float = 0.0, dt: float | None = None) -> np.ndarray:
         """Advance the truth by one step.

@@ -1,11 +1,16 @@
-"""The thesis UAV flown in JSBSim (aircraft/tactical_uav), wrapped for a fixed-step flight loop.
+"""The thesis UAV flown in JSBSim (aircraft/tactical_uav), as a plant of the one loop.
 
 One :class:`JSBSimAircraft` owns one ``jsbsim.FGFDMExec``.  Property nodes are
 looked up once, at construction, and every name is checked then, because JSBSim
-silently creates a misspelled property on write and reads it as 0.
-:meth:`JSBSimAircraft.state` returns a flat float array indexed by
-:class:`StateIndex`; ``state[X_IN]`` is the inner-loop state [u v w p q r] and
-``state[X_OUT]`` the outer-loop state [phi theta psi h] of thesis Chapter 7.
+silently creates a misspelled property on write and reads it as 0.  The
+measurement (:meth:`JSBSimAircraft.observe`) is the UAV's state vector of
+:mod:`flightfaux.models.tactical_uav.state`.
+
+A step reads the properties into an array (:meth:`pull`), converts them
+(:func:`observe`), checks the flight (:func:`check`: crashed, departed, stalled),
+clips the input to the limits (:func:`apply`), and writes the commands and runs
+JSBSim (:meth:`push`).  The three middle parts are compiled kernels on a
+:class:`AircraftState`, so a compiled loop runs them inside its one call a step.
 
 Typical use::
 
@@ -13,9 +18,9 @@ Typical use::
     trim = ac.trim()
     ac.set_turbulence("light", seed=1)
     for _ in range(120):
-        ac.apply(*trim.controls)
-        ac.step()
-    s = ac.state()
+        ac.apply(trim.controls)
+        ac.advance()
+    y = ac.observe().y
 """
 
 from __future__ import annotations
@@ -25,10 +30,16 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from typing import NamedTuple
+
 import jsbsim
 import numpy as np
 
+from flightfaux.jit import kernel
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.models.tactical_uav.state import STATE_NAMES, STATE_SIZE, StateIndex
+from flightfaux.plants.base import OK, Plant
+from flightfaux.plants.model import Observed
 
 MODEL_NAME = "tactical_uav"
 FT_M = 0.3048
@@ -40,41 +51,6 @@ TURBULENCE_SEVERITY = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
 _TURB_TYPE_MILSPEC = 3
 _TRIM_FULL = 1
 
-
-class StateIndex:
-    """Positions in the array :meth:`JSBSimAircraft.state` returns (SI units, radians).
-
-    Plain ints, not an IntEnum: numpy takes an int index directly and an IntEnum through
-    a slow path, and a flight loop indexes the state a dozen times a step.
-    """
-
-    t_s = 0
-    u = 1               # body velocity relative to the air mass, m/s
-    v = 2
-    w = 3
-    p = 4               # body rates, rad/s
-    q = 5
-    r = 6
-    phi = 7             # Euler angles, rad
-    theta = 8
-    psi = 9             # unwrapped: continuous through turns, starting in (-pi, pi]
-    h_m = 10            # altitude above sea level
-    north_m = 11        # from the start point, on the local level plane
-    east_m = 12
-    lat_deg = 13
-    lon_deg = 14
-    alpha_rad = 15
-    beta_rad = 16
-    airspeed_mps = 17   # true airspeed
-    wind_north_mps = 18  # total wind (steady + turbulence), NED
-    wind_east_mps = 19
-    wind_down_mps = 20
-    thrust_n = 21
-
-
-STATE_SIZE = 22
-X_IN = slice(StateIndex.u, StateIndex.r + 1)
-X_OUT = slice(StateIndex.phi, StateIndex.h_m + 1)
 
 # (field, JSBSim property, factor to SI); north_m and east_m are derived from lat/lon.
 _STATE_PROPERTIES = (
@@ -101,6 +77,14 @@ _STATE_PROPERTIES = (
 )
 _COMMAND_PROPERTIES = ("fcs/aileron-cmd-norm", "fcs/elevator-cmd-norm", "fcs/rudder-cmd-norm",
                        "fcs/throttle-cmd-norm")
+# What a snapshot holds, and the initial-condition property that sets each again.
+_SNAPSHOT_PROPERTIES = (
+    ("position/lat-geod-deg", "ic/lat-geod-deg"), ("position/long-gc-deg", "ic/long-gc-deg"),
+    ("position/h-sl-ft", "ic/h-sl-ft"), ("attitude/phi-rad", "ic/phi-rad"),
+    ("attitude/theta-rad", "ic/theta-rad"), ("attitude/psi-rad", "ic/psi-true-rad"),
+    ("velocities/u-fps", "ic/u-fps"), ("velocities/v-fps", "ic/v-fps"),
+    ("velocities/w-fps", "ic/w-fps"), ("velocities/p-rad_sec", "ic/p-rad_sec"),
+    ("velocities/q-rad_sec", "ic/q-rad_sec"), ("velocities/r-rad_sec", "ic/r-rad_sec"))
 _OTHER_PROPERTIES = ("fcs/pitch-trim-cmd-norm", "fcs/aileron-pos-rad", "fcs/elevator-pos-rad",
                      "fcs/rudder-pos-rad", "atmosphere/turb-type",
                      "atmosphere/turbulence/milspec/severity", "simulation/randomseed",
@@ -135,7 +119,80 @@ class TrimPoint:
         return np.array([self.da_rad, self.de_rad, self.dr_rad, self.thrust_n])
 
 
-class JSBSimAircraft:
+DEPARTURE_BANK_RAD = math.radians(80.0)
+# The state's indices as module constants: compiled code reads ints, not class attributes.
+_NORTH, _EAST, _LAT, _LON = StateIndex.north_m, StateIndex.east_m, StateIndex.lat_deg, StateIndex.lon_deg
+_PSI, _PHI, _H, _V = StateIndex.psi, StateIndex.phi, StateIndex.h_m, StateIndex.airspeed_mps
+# Statuses of the plant: why a flight cannot go on.
+NOT_FINITE, CRASHED, DEPARTED, STALLED, STOPPED = range(1, 6)
+_TWO_PI = 2.0 * math.pi
+
+
+class AircraftState(NamedTuple):
+    """The arrays the compiled parts of a step read and write."""
+
+    raw: np.ndarray          # the property values of _STATE_PROPERTIES as read
+    index: np.ndarray        # their places in the state vector
+    scale: np.ndarray        # their factors to SI
+    origin_deg: np.ndarray   # latitude, longitude of the start
+    m_per_deg: np.ndarray    # metres per degree north and east there
+    psi: np.ndarray          # [the unwrapped heading of the last observation]
+    y: np.ndarray            # the last observation
+    lo: np.ndarray           # limits of [da de dr thrust_n]
+    hi: np.ndarray
+    command_scale: np.ndarray  # SI input to JSBSim's normalised command
+    command: np.ndarray      # the commands to write, normalised
+    stall_mps: float
+    departure_bank_rad: float
+
+
+@kernel
+def remainder(x, y):
+    """IEEE remainder, as math.remainder: x - n y, n the integer nearest x / y (exact)."""
+    r = np.fmod(x, y)
+    if abs(r) > 0.5 * y:
+        r -= math.copysign(y, r)
+    return r
+
+
+@kernel
+def observe(s):
+    """The state vector from the properties read: SI units, psi continuous, north and east."""
+    y = s.y
+    for i in range(s.raw.size):
+        y[s.index[i]] = s.scale[i] * s.raw[i]
+    y[_NORTH] = (y[_LAT] - s.origin_deg[0]) * s.m_per_deg[0]
+    y[_EAST] = (y[_LON] - s.origin_deg[1]) * s.m_per_deg[1]
+    # JSBSim's psi lives in [0, 2 pi); a heading controller needs it continuous.
+    s.psi[0] += remainder(y[_PSI] - s.psi[0], _TWO_PI)
+    y[_PSI] = s.psi[0]
+    return y.copy()
+
+
+@kernel
+def check(s, y):
+    """0, or why the flight cannot go on: not finite, crashed, departed (bank), stalled."""
+    for v in y:
+        if not math.isfinite(v):
+            return NOT_FINITE
+    if y[_H] <= 0.0:
+        return CRASHED
+    if abs(y[_PHI]) > s.departure_bank_rad:
+        return DEPARTED
+    if y[_V] < s.stall_mps:
+        return STALLED
+    return OK
+
+
+@kernel
+def apply(s, u, d):
+    """The input within the limits, and JSBSim's normalised commands for it."""
+    applied = np.minimum(np.maximum(u, s.lo), s.hi)
+    s.command[:] = applied * s.command_scale
+    return applied, OK
+
+
+class JSBSimAircraft(Plant):
     """The tactical UAV in JSBSim at a fixed step, still air until told otherwise.
 
     The constructor loads the model and sets the initial condition (level flight
@@ -147,58 +204,71 @@ class JSBSimAircraft:
 
     params = TacticalUAV()
 
+    names = STATE_NAMES
+    input_names = ("aileron_rad", "elevator_rad", "rudder_rad", "thrust_cmd_n")
+
     def __init__(self, dt_s: float = 1.0 / 120.0, altitude_m: float = 1000.0,
                  airspeed_mps: float = 40.0, heading_deg: float = 0.0,
                  latitude_deg: float = 39.89, longitude_deg: float = 32.78,
                  root: str | os.PathLike | None = None):
         if not dt_s > 0:
             raise ValueError(f"JSBSimAircraft: dt_s must be positive, got {dt_s}")
-        P = self.params
-        if not P.stall_speed_mps <= airspeed_mps <= P.max_speed_mps:
+        uav = self.params
+        if not uav.stall_speed_mps <= airspeed_mps <= uav.max_speed_mps:
             raise ValueError(f"JSBSimAircraft: airspeed_mps must be within the UAV's "
-                             f"{P.stall_speed_mps}-{P.max_speed_mps} m/s, got {airspeed_mps}")
+                             f"{uav.stall_speed_mps}-{uav.max_speed_mps} m/s, got {airspeed_mps}")
         if not -90.0 < latitude_deg < 90.0:
             raise ValueError(f"JSBSimAircraft: latitude_deg must be in (-90, 90), got {latitude_deg}")
-        root = default_root() if root is None else Path(root)
+        self._root = default_root() if root is None else Path(root)
+        self.dt_s = float(dt_s)
+        self._ic = (("ic/h-sl-ft", altitude_m / FT_M), ("ic/vt-fps", airspeed_mps / FT_M),
+                    ("ic/gamma-deg", 0.0), ("ic/psi-true-deg", heading_deg),
+                    ("ic/lat-geod-deg", latitude_deg), ("ic/long-gc-deg", longitude_deg))
+        self._load()
+        # Local level plane at the start: metres per degree north and east (WGS84 radii).
+        lat0 = math.radians(latitude_deg)
+        den = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
+        m_per_deg = (math.radians(_WGS84_A_M * (1.0 - _WGS84_E2) / den ** 1.5 + altitude_m),
+                     math.radians(_WGS84_A_M / math.sqrt(den) + altitude_m) * math.cos(lat0))
+        self._psi0_rad = math.remainder(math.radians(heading_deg), 2.0 * math.pi)
+        self.state = AircraftState(
+            raw=np.zeros(len(_STATE_PROPERTIES)),
+            index=np.array([i for i, _, _ in _STATE_PROPERTIES]),
+            scale=np.array([k for _, _, k in _STATE_PROPERTIES]),
+            origin_deg=np.array([latitude_deg, longitude_deg]), m_per_deg=np.array(m_per_deg),
+            psi=np.array([self._psi0_rad]), y=np.zeros(STATE_SIZE),
+            lo=np.array(uav.controls_min), hi=np.array(uav.controls_max),
+            command_scale=1.0 / uav.controls_max, command=np.zeros(len(_COMMAND_PROPERTIES)),
+            stall_mps=uav.stall_speed_mps, departure_bank_rad=DEPARTURE_BANK_RAD)
+        self.trim_point: TrimPoint | None = None
+        self._turbulence: tuple[str, int] | None = None
+        self._wind_ned_mps: tuple[float, float, float] | None = None
+
+    def _load(self) -> None:
+        """A fresh FGFDMExec of the model at the initial condition (nothing kept of an earlier one)."""
+        root = self._root
         jsbsim.FGJSBBase().debug_lvl = 0   # before the FDM exists, or its banner prints
         fdm = jsbsim.FGFDMExec(str(root))
         if not fdm.load_model(MODEL_NAME):
             raise RuntimeError(f"JSBSim could not load aircraft/{MODEL_NAME}/{MODEL_NAME}.xml "
                                f"under {root}")
         fdm.disable_output()
-        fdm.set_dt(dt_s)
-        self._fdm = fdm
-        self.dt_s = float(dt_s)
-
+        fdm.set_dt(self.dt_s)
         pm = fdm.get_property_manager()
         names = [name for _, name, _ in _STATE_PROPERTIES] + list(_COMMAND_PROPERTIES) + list(
-            _OTHER_PROPERTIES)
+            _OTHER_PROPERTIES) + [name for name, _ in _SNAPSHOT_PROPERTIES]
         missing = [name for name in names if pm.get_node(name) is None]
         if missing:
             raise RuntimeError(f"aircraft/{MODEL_NAME} lacks the JSBSim properties {missing}; "
                                "the model file and this wrapper disagree")
+        self._fdm = fdm
         self._node = {name: pm.get_node(name) for name in names}
-        self._state_nodes = [self._node[name] for _, name, _ in _STATE_PROPERTIES]
-        self._state_index = np.array([i for i, _, _ in _STATE_PROPERTIES])
-        self._state_scale = np.array([k for _, _, k in _STATE_PROPERTIES])
-        self._command_nodes = [self._node[name] for name in _COMMAND_PROPERTIES]
-        self._command_scale = 1.0 / P.controls_max
-
-        for name, value in (("ic/h-sl-ft", altitude_m / FT_M), ("ic/vt-fps", airspeed_mps / FT_M),
-                            ("ic/gamma-deg", 0.0), ("ic/psi-true-deg", heading_deg),
-                            ("ic/lat-geod-deg", latitude_deg), ("ic/long-gc-deg", longitude_deg)):
+        self._getters = [self._node[name].get_double_value for _, name, _ in _STATE_PROPERTIES]
+        self._setters = [self._node[name].set_double_value for name in _COMMAND_PROPERTIES]
+        for name, value in self._ic:
             fdm[name] = value
         if not fdm.run_ic():
-            raise RuntimeError("JSBSim rejected the initial condition "
-                               f"(altitude_m={altitude_m}, airspeed_mps={airspeed_mps})")
-        # Local level plane at the start: metres per degree north and east (WGS84 radii).
-        lat0 = math.radians(latitude_deg)
-        den = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
-        self._origin_deg = (latitude_deg, longitude_deg)
-        self._m_per_deg = (math.radians(_WGS84_A_M * (1.0 - _WGS84_E2) / den ** 1.5 + altitude_m),
-                           math.radians(_WGS84_A_M / math.sqrt(den) + altitude_m) * math.cos(lat0))
-        self._psi_rad = math.remainder(math.radians(heading_deg), 2.0 * math.pi)
-        self.trim_point: TrimPoint | None = None
+            raise RuntimeError(f"JSBSim rejected the initial condition {dict(self._ic)}")
 
     # ---- set-up ------------------------------------------------------------
     def trim(self) -> TrimPoint:
@@ -223,7 +293,8 @@ class JSBSimAircraft:
             thrust_n=node["propulsion/engine/thrust-lbs"].get_double_value() * LBF_N)
         # Hold the trim through the elevator command instead of the pitch-trim input.
         node["fcs/pitch-trim-cmd-norm"].set_double_value(0.0)
-        self.apply(*self.trim_point.controls)
+        self.apply(self.trim_point.controls)
+        self._write_commands()
         return self.trim_point
 
     def set_turbulence(self, severity: str, seed: int) -> None:
@@ -236,6 +307,7 @@ class JSBSimAircraft:
                              f"got {severity!r}")
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"set_turbulence: seed must be a non-negative int, got {seed!r}")
+        self._turbulence = (severity, int(seed))
         node = self._node
         node["simulation/randomseed"].set_double_value(float(seed))
         node["atmosphere/randomseed"].set_double_value(float(seed))
@@ -245,43 +317,116 @@ class JSBSimAircraft:
 
     def set_steady_wind(self, north_mps: float, east_mps: float, down_mps: float) -> None:
         """Steady wind (the direction it blows towards, NED), in addition to any turbulence."""
+        self._wind_ned_mps = (north_mps, east_mps, down_mps)
         for name, value in (("atmosphere/wind-north-fps", north_mps),
                             ("atmosphere/wind-east-fps", east_mps),
                             ("atmosphere/wind-down-fps", down_mps)):
             self._node[name].set_double_value(value / FT_M)
 
-    # ---- the loop ------------------------------------------------------------
-    def apply(self, da_rad: float, de_rad: float, dr_rad: float, thrust_n: float) -> np.ndarray:
-        """Command the surfaces (rad) and thrust (N), clipped to the limits; returns what was applied."""
-        P = self.params
-        applied = np.clip(np.array([da_rad, de_rad, dr_rad, thrust_n], dtype=float),
-                          P.controls_min, P.controls_max)
-        for node, value in zip(self._command_nodes, applied * self._command_scale):
-            node.set_double_value(value)
-        return applied
+    # ---- the plant contract ----------------------------------------------------
+    def observe(self) -> Observed:
+        """The state vector (:mod:`flightfaux.models.tactical_uav.state`) after the last step.
 
-    def step(self) -> None:
-        """Advance JSBSim by one step of dt_s with the controls last applied."""
-        if not self._fdm.run():
-            raise RuntimeError("JSBSim stopped the simulation (fdm.run() returned False)")
-
-    def state(self) -> np.ndarray:
-        """The current state as a new float array indexed by :class:`StateIndex`.
-
-        psi is unwrapped against the previous call, so call this at least once per
+        psi is unwrapped against the previous observation, so observe at least once per
         half turn (every step, in a flight loop).
         """
-        out = np.empty(STATE_SIZE)
-        out[self._state_index] = self._state_scale * np.fromiter(
-            (node.get_double_value() for node in self._state_nodes), float, len(self._state_nodes))
-        out[StateIndex.north_m] = (out[StateIndex.lat_deg] - self._origin_deg[0]) * self._m_per_deg[0]
-        out[StateIndex.east_m] = (out[StateIndex.lon_deg] - self._origin_deg[1]) * self._m_per_deg[1]
-        # JSBSim's psi lives in [0, 2 pi); a heading controller needs it continuous.
-        self._psi_rad += math.remainder(out[StateIndex.psi] - self._psi_rad, 2.0 * math.pi)
-        out[StateIndex.psi] = self._psi_rad
-        return out
+        self.pull()
+        y = observe(self.state)
+        return Observed(y, y)
+
+    def check(self, y: Observed) -> int:
+        return check(self.state, y.y)
+
+    def apply(self, u, d=None):
+        """Take [da_rad, de_rad, dr_rad, thrust_n], clipped to the limits, for the next step;
+        returns what is applied (and OK)."""
+        return apply(self.state, np.asarray(u, dtype=float), d)
+
+    def advance(self) -> None:
+        """JSBSim runs one step of dt_s with the inputs last applied."""
+        if self.push() != OK:
+            raise RuntimeError("JSBSim stopped the simulation (fdm.run() returned False)")
+
+    def failure(self, status: int, k: int) -> str:
+        y = self.state.y
+        return {NOT_FINITE: "state is not finite",
+                CRASHED: f"crashed (h = {y[StateIndex.h_m]:.1f} m)",
+                DEPARTED: f"departed (|phi| = {math.degrees(abs(y[StateIndex.phi])):.0f} deg > "
+                          f"{math.degrees(DEPARTURE_BANK_RAD):.0f} deg)",
+                STALLED: f"stalled (airspeed {y[StateIndex.airspeed_mps]:.1f} m/s < "
+                         f"{self.params.stall_speed_mps:g} m/s)",
+                STOPPED: "JSBSim stopped the simulation"}.get(status, super().failure(status, k))
+
+    def kernels(self):
+        return observe, check, apply, self.state
+
+    def pull(self) -> int:
+        self.state.raw[:] = [get() for get in self._getters]
+        return OK
+
+    def push(self) -> int:
+        self._write_commands()
+        return OK if self._fdm.run() else STOPPED
+
+    def _write_commands(self) -> None:
+        for set_value, value in zip(self._setters, self.state.command.tolist()):
+            set_value(value)
+
+    def run_block(self, step, parts, k0: int, k1: int) -> tuple[int, int]:
+        """:meth:`Plant.run_block` with the I/O written out: this is the flight's inner loop."""
+        getters, setters, run, raw = self._getters, self._setters, self._fdm.run, self.state.raw
+        command, dt = self.state.command, self.dt_s
+        for k in range(k0, k1):
+            raw[:] = [get() for get in getters]
+            status = step(k, k * dt, parts)
+            if status:
+                return k, status
+            for set_value, value in zip(setters, command.tolist()):
+                set_value(value)
+            if not run():
+                return k + 1, STOPPED
+        return k1, OK
+
+    def reset(self) -> None:
+        """Back to the initial condition, trimmed as before, with the same turbulence and wind."""
+        # JSBSim's own reset keeps some state (its trim then starts elsewhere): load afresh.
+        self._load()
+        self.state.command[:] = 0.0
+        self.state.psi[0] = self._psi0_rad
+        if self.trim_point is not None:
+            self.trim()
+        if self._turbulence is not None:
+            self.set_turbulence(*self._turbulence)
+        if self._wind_ned_mps is not None:
+            self.set_steady_wind(*self._wind_ned_mps)
+
+    def save(self) -> dict[str, float]:
+        """The flight state: position, attitude, body velocities and rates, the commands."""
+        snapshot = {name: self._node[name].get_double_value() for name, _ in _SNAPSHOT_PROPERTIES}
+        snapshot.update(zip(_COMMAND_PROPERTIES, self.state.command.tolist()))
+        snapshot["psi_unwrapped_rad"] = float(self.state.psi[0])
+        snapshot["sim_time_s"] = self._fdm.get_sim_time()
+        return snapshot
+
+    def restore(self, snapshot: dict[str, float]) -> None:
+        """Fly on from a saved flight state (:meth:`save`), through JSBSim's initial condition.
+
+        What JSBSim keeps beyond the state (its integrators' history, the turbulence
+        filters) is not restored, so a restored flight continues from the same state
+        but not bit for bit as the first did; the steady wind is set again.
+        """
+        for name, ic in _SNAPSHOT_PROPERTIES:
+            self._fdm[ic] = snapshot[name]
+        if not self._fdm.run_ic():
+            raise RuntimeError("JSBSim rejected the restored state")
+        self._fdm.set_sim_time(snapshot["sim_time_s"])
+        self.state.command[:] = [snapshot[name] for name in _COMMAND_PROPERTIES]
+        self._write_commands()
+        self.state.psi[0] = snapshot["psi_unwrapped_rad"]
+        if self._wind_ned_mps is not None:
+            self.set_steady_wind(*self._wind_ned_mps)
 
     @property
     def fdm(self) -> jsbsim.FGFDMExec:
-        """The wrapped FGFDMExec, to read any property (``fdm[name]``); step through :meth:`step`."""
+        """The wrapped FGFDMExec, to read any property (``fdm[name]``); step through :meth:`advance`."""
         return self._fdm

@@ -1,157 +1,207 @@
-"""The one loop for the benchmark plants: truth + policy on integer ticks.
+"""The one loop: a plant, a policy and a reference on integer ticks, the sinks fed in blocks.
 
-Each tick k: measure y_k, ask the policy for u_k, record, advance the truth.
-Riccati failures, non-finite or diverging states and Ctrl-C end the run early
-with ``failure`` set; what was computed before is kept.  The same loop advances a
-batch of runs (x0 of shape (B, n)) with stacked arrays, point by point as they
-would run alone (see :func:`simulate`).
+Each step k (:func:`step`, the one definition of a step):
+
+    y = OBSERVE(plant)                   measure
+    status = CHECK(plant, y)             crash, departure, ...: the run ends here
+    r, d = REFER(reference, k, t, y)     the command and the measured disturbance
+    u, status = DECIDE(policy, k, t, y, r, d)
+    u, status = APPLY(plant, u, d)       the input within the plant's limits
+    RECORD(recorder, k, t, y, r, d, u, policy, plant)
+
+then the plant advances (:meth:`Plant.push`).  :func:`run` binds the parts either to
+compiled kernels (when the plant, policy, reference and recorder all have them: one
+compiled call a step) or to their Python methods, and owns everything that ends a
+run: a plant's status, a Riccati failure, Ctrl-C, SIGTERM and SIGHUP.  Whatever ends
+it, the rows recorded so far reach the sinks, followed by the summary.
+
+Statuses: 0 goes on; 1-99 are the plant's (:meth:`Plant.failure` says what they
+mean); 100 and up are the policy's, which :meth:`resolve` either mends (the step is
+then taken again) or raises on as RiccatiError.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from flightfaux.control.policy import Observation, Policy
-from flightfaux.models.base import PseudoLinearModel
+from flightfaux.control.policy import Observation
+from flightfaux.jit import compose
+from flightfaux.plants.base import OK, POINTS_LEFT, Plant
 from flightfaux.riccati import RiccatiError
-from flightfaux.sim.trajectory import Trajectory
-from flightfaux.stacked import matvec
+from flightfaux.sim import signals
+from flightfaux.sim.parts import structure
+from flightfaux.sim.sink import SinkSet
 
-Signal = Callable[[float], np.ndarray]
+POLICY_STATUS = 100
+BLOCK_STEPS = 600  # steps between hand-overs to the sinks (5 s of flight at 120 Hz)
 
 
-def simulate(truth: PseudoLinearModel, policy: Policy, x0, *, steps: int, dt: float | None = None,
-             command: Signal | None = None, disturbance: Signal | None = None,
-             measure: Callable[[np.ndarray], np.ndarray] | None = None,
-             full_state: bool = True, divergence: float = 1e8) -> Trajectory | list[Trajectory]:
-    """Run ``steps`` control steps of ``policy`` on ``truth`` from ``x0``.
+def step(k, t, parts):
+    """One control step (see the module docstring); 0, or the status that stopped it."""
+    y = OBSERVE(parts.plant)  # noqa: F821 - the parts are bound by compose
+    status = CHECK(parts.plant, y)  # noqa: F821
+    if status != OK:
+        return status
+    r, d = REFER(parts.reference, k, t, y)  # noqa: F821
+    u, status = DECIDE(parts.policy, k, t, y, r, d)  # noqa: F821
+    if status != OK:
+        return status
+    u, status = APPLY(parts.plant, u, d)  # noqa: F821
+    if status != OK:
+        return status
+    RECORD(parts.recorder, k, t, y, r, d, u, parts.policy, parts.plant)  # noqa: F821
+    return OK
 
-    A discrete (Euler) ``truth`` steps with its own Ts; a continuous one needs
-    ``dt`` and is integrated with RK4 between control updates.  ``measure(x)``
-    gives y (default C(x) x); ``full_state=False`` hides x from the policy.
-    ``command(t)`` and ``disturbance(t)`` give r and d; both reach the policy
-    (disturbances are measured in the thesis's tracking laws) and d the truth.
 
-    ``x0`` of shape (n,) gives one Trajectory.  A stack of shape (B, n) runs B points
-    through this same loop with stacked arrays and gives a list of B Trajectories:
-    ``truth``, ``policy`` (with its state started as a stack) and ``measure`` then
-    broadcast over the leading axis, and the policy is ``batchable``.  A point
-    whose control or state stops being finite, or that diverges, leaves the batch
-    with its own failure and the others go on.  A RiccatiError names no point, so a
-    batch raises it (run the points one at a time to see which).  A batch records
-    no diagnostics: the policy's are scalars of a whole step.
+class Parts(NamedTuple):
+    plant: object
+    reference: object
+    policy: object
+    recorder: object
+
+
+# ---- the parts as Python calls ------------------------------------------------------------
+
+def _observe(plant):
+    return plant.observe()
+
+
+def _check(plant, y):
+    return plant.check(y)
+
+
+def _refer(reference, k, t, y):
+    return reference(k, t, y)
+
+
+def _decide(policy, k, t, y, r, d):
+    return np.atleast_1d(policy(Observation(k, t, y.y, y.x, r, d))), OK
+
+
+def _apply(plant, u, d):
+    return plant.apply(u, d)
+
+
+def _record(recorder, k, t, y, r, d, u, policy, plant):
+    recorder.record(k, t, y, r, d, u, policy, plant)
+
+
+PLAIN = compose(step, compiled=False, OBSERVE=_observe, CHECK=_check, REFER=_refer,
+                DECIDE=_decide, APPLY=_apply, RECORD=_record)
+
+
+def compiled_step(plant: Plant, policy, reference, recorder):
+    """The compiled step and its parts' states, or None where a part has no compiled form."""
+    kernels = [getattr(p, "kernels", lambda: None)() for p in (plant, policy, reference, recorder)]
+    if any(k is None for k in kernels):
+        return None
+    (observe, check, apply, plant_state), (decide, policy_state), (refer, reference_state), \
+        (record, recorder_state) = kernels
+    fn = compose(step, compiled=True, OBSERVE=observe, CHECK=check, REFER=refer, DECIDE=decide,
+                 APPLY=apply, RECORD=record)
+    return fn, structure(Parts(plant_state, reference_state, policy_state, recorder_state))
+
+
+@dataclass
+class Result:
+    """How a run ended: the steps recorded, and if it stopped early, at which step and why.
+
+    ``cause`` is "plant" (a status of the plant's: crash, departure, divergence),
+    "riccati" (a RiccatiError) or "signal" (Ctrl-C, SIGTERM, SIGHUP); ``reason`` is the
+    plant's, the solver's or the signal's own words.
     """
-    if truth.is_discrete:
-        if dt is not None and dt != truth.discrete_dt:
-            raise ValueError(f"dt = {dt} disagrees with the discrete plant's Ts = {truth.discrete_dt}")
-        dt = truth.discrete_dt
-    elif not (dt and dt > 0):
-        raise ValueError("a continuous plant needs dt > 0")
+
+    steps: int = 0
+    stopped_at: int | None = None
+    cause: str | None = None
+    reason: str | None = None
+    wall_s: float = 0.0
+    compiled: bool = False
+
+    @property
+    def completed(self) -> bool:
+        return self.cause is None
+
+
+def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet | None = None,
+        meta: dict | None = None, monitor=None, every: int = 1,
+        summarise: Callable[[Result], dict] | None = None, compiled: bool | None = None,
+        block_steps: int = BLOCK_STEPS, batch_raises: bool = False) -> Result:
+    """Run ``steps`` control steps; hand the recorded rows to ``sinks`` as they are flown.
+
+    ``recorder.take()`` gives each block's first step and rows (control rate, time in
+    column 0) or None; ``monitor.block(k0, rows)`` (if given) sees them all and returns events
+    ``(t_s, text, level)``, and ``monitor.end(result)`` those of the end; the sinks get
+    every ``every``-th step's row and the events.
+    ``summarise(result)`` makes the summary the sinks are closed with.  ``compiled``:
+    None uses the compiled step where every part has one, False never does.
+    ``batch_raises``: a RiccatiError (which names no point of a batch) propagates.
+    """
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
-    x = np.array(x0, dtype=float)
-    if x.ndim not in (1, 2) or x.shape[-1] != truth.n:
-        raise ValueError(f"x0 must have shape ({truth.n},), or (B, {truth.n}) for a batch, for "
-                         f"{truth.name}; got shape {x.shape}")
-    batched = x.ndim == 2
-    if batched and not policy.batchable:
-        raise ValueError(f"{type(policy).__name__} cannot run a batch; "
-                         f"simulate its points one at a time")
-    size = x.shape[0] if batched else 1
-    measure = measure or (lambda s: matvec(truth.C(s), s))
+    sinks = sinks if sinks is not None else SinkSet([])
     policy.reset()
+    fused = None if compiled is False else compiled_step(plant, policy, reference, recorder)
+    if compiled and fused is None:
+        raise ValueError("compiled=True, but a part has no compiled form")
+    fn, parts = fused if fused is not None else (PLAIN, Parts(plant, reference, policy, recorder))
+    sinks.open(meta or {})
+    result = Result(compiled=fused is not None)
+    wall0 = time.perf_counter()
+    k = 0
 
-    live = np.arange(size)  # the points still running
-    n_steps = np.full(size, steps)  # the steps each point completed
-    failures: list[str | None] = [None] * size
+    def stop(cause: str, reason: str, at: int) -> None:
+        result.cause, result.reason, result.stopped_at = cause, reason, at
+        if cause != "plant":
+            plant.stop(at, reason)
 
-    def stop(bad, k: int, why: str):
-        """End the points flagged in ``bad`` after k steps; the rows to keep, or None if none is left."""
-        nonlocal live
-        bad = np.atleast_1d(bad)
-        for i in live[bad]:
-            n_steps[i], failures[i] = k, why
-        keep = ~bad
-        if not keep.any():
-            return None
-        live = live[keep]
-        policy.select(keep)
-        return keep
+    try:
+        with signals.as_exceptions():
+            while k < steps:
+                k, status = plant.run_block(fn, parts, k, min(steps, k + block_steps))
+                if status == POINTS_LEFT:
+                    kept = plant.take_kept()
+                    policy.select(kept)
+                    recorder.select(kept)
+                elif status >= POLICY_STATUS:
+                    policy.resolve(status, k * plant.dt_s)  # raises where it cannot mend
+                elif status != OK:
+                    stop("plant", plant.failure(status, k), k)
+                    break
+                _hand_over(recorder, monitor, sinks, every)
+    except RiccatiError as exc:
+        if batch_raises:
+            raise
+        stop("riccati", str(exc), recorder.count)
+    except signals.Stopped as exc:
+        stop("signal", exc.reason, recorder.count)
+    except SystemError as exc:
+        if not signals.interrupt_in(exc):
+            raise
+        stop("signal", "interrupted", recorder.count)
+    finally:
+        with signals.deferred():
+            _hand_over(recorder, monitor, sinks, every)
+            result.steps = recorder.count
+            result.wall_s = time.perf_counter() - wall0
+            for event in (monitor.end(result) if monitor is not None else ()):
+                sinks.event(*event)
+            sinks.close(summarise(result) if summarise is not None else {})
+    return result
 
-    def full(a):  # a row of every point: NaN for those that have left the batch
-        if len(live) == size:
-            return a
-        out = np.full((size,) + a.shape[1:], np.nan)
-        out[live] = a
-        return out
 
-    X, U, Y, R, Z, D, diag = [x.copy()], [], [], [], [], [], {}
-    for k in range(steps):
-        t = k * dt
-        r = None if command is None else np.atleast_1d(command(t)).astype(float)
-        d = None if disturbance is None else np.atleast_1d(disturbance(t)).astype(float)
-        y = np.atleast_1d(measure(x))
-        try:
-            u = np.atleast_1d(policy(Observation(k, t, y, x if full_state else None, r, d)))
-        except RiccatiError as exc:
-            if batched:
-                raise
-            stop(True, k, f"t = {t:g}: {exc}")
-            break
-        except KeyboardInterrupt:
-            stop(np.ones(len(live), dtype=bool), k, f"t = {t:g}: interrupted")
-            break
-        bad = ~np.all(np.isfinite(u), axis=-1)
-        if bad.any():
-            keep = stop(bad, k, f"t = {t:g}: control is not finite")
-            if keep is None:
-                break
-            x, y, u = x[keep], y[keep], u[keep]
-        x_next = truth.step(x, u, d, t, dt)
-        U.append(full(u))
-        Y.append(full(y))
-        if r is not None:
-            R.append(r)
-            Z.append(full(r - matvec(truth.H, x)))
-        if d is not None:
-            D.append(d)
-        if not batched:
-            for name, value in policy.diagnostics().items():
-                diag.setdefault(name, []).append(value)
-        x = x_next
-        X.append(full(x))
-        bad = ~np.all(np.isfinite(x), axis=-1)
-        if bad.any():
-            keep = stop(bad, k + 1, f"t = {(k + 1) * dt:g}: state is not finite")
-            if keep is None:
-                break
-            x = x[keep]
-        bad = np.max(np.abs(x), axis=-1) > divergence
-        if bad.any():
-            keep = stop(bad, k + 1, f"t = {(k + 1) * dt:g}: state diverged (|x| > {divergence:g})")
-            if keep is None:
-                break
-            x = x[keep]
-
-    def rows(rows, width):  # (steps, point, width)
-        return np.array(rows, dtype=float).reshape(len(rows), size, width)
-
-    def own(a):  # a point's rows as an array of its own: sums over a strided view round otherwise
-        return np.ascontiguousarray(a)
-
-    Xs, Us, Ys = rows(X, truth.n), rows(U, truth.m), rows(Y, Y[0].shape[-1] if Y else 0)
-    Zs = rows(Z, Z[0].shape[-1]) if Z else None
-    Rs = np.array(R, dtype=float).reshape(len(R), -1) if R else None
-    Ds = np.array(D, dtype=float).reshape(len(D), -1) if D else None
-    runs = []
-    for i, k in enumerate(n_steps):
-        runs.append(Trajectory(
-            t=np.arange(k + 1) * float(dt), x=own(Xs[:k + 1, i]), u=own(Us[:k, i]),
-            y=own(Ys[:k, i]), dt=float(dt), discrete=truth.is_discrete,
-            state_names=tuple(truth.state_names), input_names=tuple(truth.input_names),
-            r=Rs[:k] if R and k else None, z=own(Zs[:k, i]) if Z and k else None,
-            d=Ds[:k] if D and k else None,
-            diagnostics={name: np.array(v) for name, v in diag.items()}, failure=failures[i]))
-    return runs if batched else runs[0]
+def _hand_over(recorder, monitor, sinks: SinkSet, every: int) -> None:
+    block = recorder.take()
+    if block is None:
+        return
+    k0, rows = block
+    for event in (monitor.block(k0, rows) if monitor is not None else ()):
+        sinks.event(*event)
+    sel = rows[(np.arange(k0, k0 + len(rows)) % every) == 0]
+    if len(sel):
+        sinks.samples(sel[:, 0], sel)

@@ -6,7 +6,7 @@ import scipy.linalg as sla
 
 from flightfaux import riccati
 from flightfaux.control import (InternalModelControl, ObserverCompensator, RiccatiLaw,
-                                StateFeedback, Tracking, cascade, integrator, oscillator)
+                                StateFeedback, Tracking, in_series, integrator, oscillator)
 from flightfaux.control.policy import Observation
 from flightfaux.models.base import lti_model
 from flightfaux.sim import simulate
@@ -98,9 +98,9 @@ def test_continuous_observer_compensator_stabilises():
     assert tr.completed and tr.final_state_norm() < 1e-4
 
 
-def test_oscillator_and_cascade_poles():
+def test_oscillators_in_series_multiply_their_polynomials():
     om1, om2 = 0.1, 0.5
-    im = cascade(oscillator(om1), oscillator(om2))
+    im = in_series(oscillator(om1), oscillator(om2))
     eig = np.sort_complex(np.linalg.eigvals(im.Aim))
     expected = np.sort_complex(np.exp(1j * np.array([om1, -om1, om2, -om2])))
     assert np.allclose(eig, expected, atol=1e-7)  # roots of a double-root-free quartic
@@ -114,7 +114,7 @@ def test_internal_model_rejects_a_step_and_follows_a_harmonic(law_kind, output_f
     H = np.array([[1.0, 0.0]])
     m = lti_model("p", [[0.0, 1.0], [-2.0, -0.3]], [0.0, 1.0], D1=[1.0, 0.0], H=H).euler(Ts)
     om = 0.1
-    im = cascade(integrator(), oscillator(om))
+    im = in_series(integrator(), oscillator(om))
     na = 2 + im.n
     P0 = np.eye(na) if law_kind == "fpre" else None
     law = RiccatiLaw(law_kind, np.eye(na), 1.0, discrete=True, P0=P0)

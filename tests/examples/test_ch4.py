@@ -119,7 +119,7 @@ def step_runs():
     # 2000 of the example's 5000 steps (time): the residual is established by k ~ 1000.
     cases = ch4.internal_model_cases()
     with_osc = dict(cases["step, full state"],
-                    im=ch4.cascade(ch4.integrator(), ch4.oscillator(ch4.STIFFNESS_OMEGA)))
+                    im=ch4.in_series(ch4.integrator(), ch4.oscillator(ch4.STIFFNESS_OMEGA)))
     return {"full state": ch4.internal_model_run(cases["step, full state"], steps=2000),
             "output": ch4.internal_model_run(cases["step, output"], steps=2000),
             "full state + oscillator": ch4.internal_model_run(with_osc, steps=2000)}

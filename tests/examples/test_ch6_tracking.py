@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from flightfaux import riccati
-from flightfaux.control import Tracking, cascade, oscillator
+from flightfaux.control import Tracking, in_series, oscillator
 from flightfaux.control.internal_model import augmented
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.apps.examples.registry import run_example
@@ -23,7 +23,7 @@ def tail_max(z: np.ndarray, start: int, stop: int | None = None) -> float:
 
 def _vdp_augmented():
     plant = van_der_pol.model().using("A1").euler(van_der_pol.TS_S)
-    im = cascade(oscillator(ch6.VDP_OMEGA_COMMAND), oscillator(ch6.VDP_OMEGA_DISTURBANCE))
+    im = in_series(oscillator(ch6.VDP_OMEGA_COMMAND), oscillator(ch6.VDP_OMEGA_DISTURBANCE))
     return augmented(plant.A(ch6.VDP_IM_X0), plant.B(ch6.VDP_IM_X0), plant.H, im)
 
 

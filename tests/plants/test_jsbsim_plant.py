@@ -16,16 +16,10 @@ from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
 from flightfaux.models.tactical_uav import eom
-from flightfaux.plants.jsbsim import (
-    FT_M,
-    LBF_N,
-    X_IN,
-    X_OUT,
-    JSBSimAircraft,
-    StateIndex,
-    default_root,
-)
 from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav.state import X_IN, X_OUT, StateIndex
+from flightfaux.plants import jsbsim as plant
+from flightfaux.plants.jsbsim import FT_M, LBF_N, JSBSimAircraft, default_root
 
 P = TacticalUAV()
 SLUG_KG = 14.59390293720636
@@ -171,9 +165,9 @@ def test_open_loop_hold_after_trim():
     ac = JSBSimAircraft(altitude_m=1000.0, airspeed_mps=40.0, heading_deg=0.0)
     trim = ac.trim()
     for _ in range(1200):
-        ac.apply(*trim.controls)
-        ac.step()
-    s = ac.state()
+        ac.apply(trim.controls)
+        ac.advance()
+    s = ac.observe().y
     assert s[StateIndex.t_s] == pytest.approx(10.0, abs=1e-9)
     assert abs(s[StateIndex.h_m] - 1000.0) < 3.0
     # Flight path within ~1e-4 rad of level: 400 m to ~0.1 m; the level-plane
@@ -192,9 +186,9 @@ def wind_history(seed, severity="light", steps=240):
     ac.set_turbulence(severity, seed)
     out = []
     for _ in range(steps):
-        ac.apply(*trim.controls)
-        ac.step()
-        out.append(ac.state()[[StateIndex.wind_north_mps, StateIndex.wind_east_mps,
+        ac.apply(trim.controls)
+        ac.advance()
+        out.append(ac.observe().y[[StateIndex.wind_north_mps, StateIndex.wind_east_mps,
                                StateIndex.wind_down_mps]])
     return np.array(out)
 
@@ -212,9 +206,9 @@ def test_steady_wind_and_air_relative_velocity():
     ac = JSBSimAircraft(heading_deg=30.0)
     trim = ac.trim()
     ac.set_steady_wind(3.0, -2.0, 0.5)
-    ac.apply(*trim.controls)
-    ac.step()
-    s = ac.state()
+    ac.apply(trim.controls)
+    ac.advance()
+    s = ac.observe().y
     wind = s[[StateIndex.wind_north_mps, StateIndex.wind_east_mps, StateIndex.wind_down_mps]]
     np.testing.assert_allclose(wind, [3.0, -2.0, 0.5], atol=1e-9)
     ground = np.array([ac.fdm[f"velocities/v-{c}-fps"] * FT_M for c in ("north", "east", "down")])
@@ -227,14 +221,15 @@ def test_steady_wind_and_air_relative_velocity():
 def test_apply_clips_to_the_limits():
     ac = JSBSimAircraft()
     ac.trim()
-    applied = ac.apply(1.0, -1.0, 0.1, 1000.0)
+    applied, status = ac.apply([1.0, -1.0, 0.1, 1000.0])
+    assert status == plant.OK
     np.testing.assert_allclose(applied, [P.aileron_max_rad, -P.elevator_max_rad, 0.1, P.thrust_max_n])
-    ac.step()
+    ac.advance()
     fdm = ac.fdm
     # Normalised command round trip: a few ulps.
     np.testing.assert_allclose([fdm["fcs/aileron-pos-rad"], fdm["fcs/elevator-pos-rad"],
                                 fdm["fcs/rudder-pos-rad"]], applied[:3], rtol=1e-14)
-    assert ac.state()[StateIndex.thrust_n] == pytest.approx(P.thrust_max_n, rel=1e-8)
+    assert ac.observe().y[StateIndex.thrust_n] == pytest.approx(P.thrust_max_n, rel=1e-8)
 
 
 def test_constructor_errors_say_what_to_fix(tmp_path):
@@ -242,3 +237,57 @@ def test_constructor_errors_say_what_to_fix(tmp_path):
         JSBSimAircraft(airspeed_mps=10.0)
     with pytest.raises(RuntimeError, match="could not load"):
         JSBSimAircraft(root=tmp_path)
+
+
+def fly_open_loop(ac, trim, steps):
+    ys = []
+    for _ in range(steps):
+        ys.append(ac.observe().y)
+        ac.apply(trim.controls)
+        ac.advance()
+    return np.array(ys)
+
+
+def test_reset_flies_the_same_flight_again():
+    """Back to the trimmed initial condition with the same turbulence: the same states, bit for bit."""
+    ac = JSBSimAircraft()
+    trim = ac.trim()
+    ac.set_turbulence("light", 5)
+    first = fly_open_loop(ac, trim, 240)
+    ac.reset()
+    np.testing.assert_array_equal(fly_open_loop(ac, trim, 240), first)
+
+
+def test_restore_continues_from_the_saved_state():
+    ac = JSBSimAircraft(heading_deg=350.0)
+    trim = ac.trim()
+    fly_open_loop(ac, trim, 120)
+    snapshot = ac.save()
+    saved = ac.observe().y
+    ahead = fly_open_loop(ac, trim, 120)
+    ac.restore(snapshot)
+    np.testing.assert_allclose(ac.observe().y, saved, rtol=1e-9, atol=1e-9)
+    again = fly_open_loop(ac, trim, 120)
+    # JSBSim's integrators restart from the state, not from their history: one second on,
+    # the flight agrees to millimetres and micro-radians, not to the bit.
+    np.testing.assert_allclose(again[:, StateIndex.north_m:StateIndex.east_m + 1],
+                               ahead[:, StateIndex.north_m:StateIndex.east_m + 1], atol=5e-3)
+    np.testing.assert_allclose(again[:, StateIndex.phi:StateIndex.psi + 1],
+                               ahead[:, StateIndex.phi:StateIndex.psi + 1], atol=1e-5)
+
+
+@pytest.mark.parametrize("index, value, status, words", [
+    (StateIndex.h_m, -0.5, plant.CRASHED, "crashed (h = -0.5 m)"),
+    (StateIndex.phi, math.radians(-85.0), plant.DEPARTED, "departed (|phi| = 85 deg > 80 deg)"),
+    (StateIndex.airspeed_mps, 17.0, plant.STALLED, "stalled (airspeed 17.0 m/s < 18 m/s)"),
+    (StateIndex.q, math.nan, plant.NOT_FINITE, "state is not finite"),
+])
+def test_check_says_why_a_flight_cannot_go_on(index, value, status, words):
+    ac = JSBSimAircraft()
+    ac.trim()
+    y = ac.observe()
+    assert ac.check(y) == plant.OK
+    y.y[index] = value
+    ac.state.y[:] = y.y
+    assert ac.check(y) == status
+    assert ac.failure(status, 0) == words

@@ -32,7 +32,7 @@ import numpy as np
 
 from flightfaux import riccati
 from flightfaux.telemetry import plots
-from flightfaux.control import InternalModelControl, RiccatiLaw, cascade, oscillator
+from flightfaux.control import InternalModelControl, RiccatiLaw, in_series, oscillator
 from flightfaux.control.internal_model import augmented
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.models import two_mass
@@ -58,7 +58,7 @@ def disturbance(t: float) -> np.ndarray:
 
 def internal_model():
     """The cascade of two undamped oscillators (3.57) at the command and disturbance frequencies."""
-    return cascade(oscillator(OMEGA_COMMAND), oscillator(OMEGA_DISTURBANCE))
+    return in_series(oscillator(OMEGA_COMMAND), oscillator(OMEGA_DISTURBANCE))
 
 
 def augmented_plant():

@@ -78,7 +78,7 @@ from flightfaux.control import (
     RiccatiLaw,
     StateFeedback,
     Tracking,
-    cascade,
+    in_series,
     integrator,
     oscillator,
 )
@@ -371,8 +371,8 @@ def internal_model_cases() -> dict[str, dict]:
     """The scenarios of Example 4.7 (Figs. 4.16-4.18); R1 = None means the identity."""
     Ts = mathieu.TS_S
     one = lambda t: np.array([1.0])
-    with_osc = cascade(integrator(), oscillator(STIFFNESS_OMEGA))
-    harmonic = dict(im=cascade(oscillator(0.005), oscillator(STIFFNESS_OMEGA)),
+    with_osc = in_series(integrator(), oscillator(STIFFNESS_OMEGA))
+    harmonic = dict(im=in_series(oscillator(0.005), oscillator(STIFFNESS_OMEGA)),
                     R1=np.diag([1.0, 1.0, 0.1, 0.1, 0.1, 0.1]), R2=1e2, V2=0.1, P0="identity",
                     command=lambda t: np.array([np.sin(0.005 * round(t / Ts))]),
                     disturbance=lambda t: np.array([0.1 * np.cos(0.05 * round(t / Ts))]),

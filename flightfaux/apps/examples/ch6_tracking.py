@@ -78,7 +78,7 @@ import numpy as np
 from flightfaux import riccati
 from flightfaux.telemetry import plots
 from flightfaux.control import (InternalModel, InternalModelControl, ObserverCompensator,
-                                RiccatiLaw, StateFeedback, Tracking, cascade, double_integrator,
+                                RiccatiLaw, StateFeedback, Tracking, double_integrator, in_series,
                                 integrator, oscillator)
 from flightfaux.control.internal_model import augmented, augmented_output
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant, variant
@@ -219,7 +219,7 @@ def vdp_internal_model_run(sdc: str, output_feedback: bool, *, steps: int = 5000
     ``mu`` other than the thesis's 0.15 serves the linear-limit check of the tests.
     """
     plant = van_der_pol.model(mu=mu).using(sdc).euler(van_der_pol.TS_S)
-    im = cascade(oscillator(VDP_OMEGA_COMMAND), oscillator(VDP_OMEGA_DISTURBANCE))
+    im = in_series(oscillator(VDP_OMEGA_COMMAND), oscillator(VDP_OMEGA_DISTURBANCE))
     R1 = np.eye(plant.n + im.n)
     ofb = {"V1": R1, "V2": np.eye(1)} if output_feedback else {}
     return internal_model_run(plant, im, R1, R2, VDP_IM_X0, steps=steps,

@@ -22,8 +22,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from flightfaux.jit import kernel
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
 
@@ -35,7 +35,7 @@ def air_data(x_in, rho_kgpm3: float) -> tuple[float, float, float, float]:
     return V, 0.5 * rho_kgpm3 * V * V, math.atan2(w, u), math.atan2(v, math.sqrt(Vuw2))
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def gravity_body_mps2(g_mps2: float, phi: float, theta: float) -> np.ndarray:
     """Gravity in body axes, the right-hand terms of (7.1)-(7.3) divided by m."""
     ct = math.cos(theta)
@@ -51,33 +51,33 @@ def aero_forces_moments(params: TacticalUAV, x, controls, rho_kgpm3: float,
     aerodynamic force (:func:`dynamics` adds it along body x, as (7.11) does).
     X and Z are the exact rotation (7.11) of drag and lift by alpha.
     """
-    P = params
+    uav = params
     p, q, r = float(x[3]), float(x[4]), float(x[5])
     da, de, dr = float(controls[0]), float(controls[1]), float(controls[2])
     _, qbar, alpha, beta = air_data(x, rho_kgpm3)
-    bh, ch = P.b_over_2u0_s, P.c_over_2u0_s
-    CD = P.CD0 + P.CD_alpha * alpha + P.CD_de * de
-    CL = (P.CL0 + P.CL_alpha * alpha + ch * (P.CL_alphadot * alphadot_rps + P.CL_q * q)
-          + P.CL_de * de)
-    CY = P.CY_beta * beta + bh * (P.CY_p * p + P.CY_r * r) + P.CY_da * da + P.CY_dr * dr
-    Cl = P.Cl_beta * beta + bh * (P.Cl_p * p + P.Cl_r * r) + P.Cl_da * da + P.Cl_dr * dr
-    Cm = (P.Cm0 + P.Cm_alpha * alpha + ch * (P.Cm_alphadot * alphadot_rps + P.Cm_q * q)
-          + P.Cm_de * de)
-    Cn = P.Cn_beta * beta + bh * (P.Cn_p * p + P.Cn_r * r) + P.Cn_da * da + P.Cn_dr * dr
-    qS = qbar * P.wing_area_m2
+    bh, ch = uav.b_over_2u0_s, uav.c_over_2u0_s
+    CD = uav.CD0 + uav.CD_alpha * alpha + uav.CD_de * de
+    CL = (uav.CL0 + uav.CL_alpha * alpha + ch * (uav.CL_alphadot * alphadot_rps + uav.CL_q * q)
+          + uav.CL_de * de)
+    CY = uav.CY_beta * beta + bh * (uav.CY_p * p + uav.CY_r * r) + uav.CY_da * da + uav.CY_dr * dr
+    Cl = uav.Cl_beta * beta + bh * (uav.Cl_p * p + uav.Cl_r * r) + uav.Cl_da * da + uav.Cl_dr * dr
+    Cm = (uav.Cm0 + uav.Cm_alpha * alpha + ch * (uav.Cm_alphadot * alphadot_rps + uav.Cm_q * q)
+          + uav.Cm_de * de)
+    Cn = uav.Cn_beta * beta + bh * (uav.Cn_p * p + uav.Cn_r * r) + uav.Cn_da * da + uav.Cn_dr * dr
+    qS = qbar * uav.wing_area_m2
     ca, sa = math.cos(alpha), math.sin(alpha)
     return np.array([qS * (-CD * ca + CL * sa), qS * CY, qS * (-CD * sa - CL * ca),
-                     qS * P.span_m * Cl, qS * P.chord_m * Cm, qS * P.span_m * Cn])
+                     qS * uav.span_m * Cl, qS * uav.chord_m * Cm, qS * uav.span_m * Cn])
 
 
 def alphadot_sensitivity(params: TacticalUAV, x_in, rho_kgpm3: float) -> np.ndarray:
     """d(xdot_in)/d(alphadot): what the alphadot terms of CL and Cm add to xdot_in per rad/s."""
-    P = params
+    uav = params
     _, qbar, alpha, _ = air_data(x_in, rho_kgpm3)
-    qS = qbar * P.wing_area_m2
-    lift = qS * P.CL_alphadot * P.c_over_2u0_s / P.mass_kg
+    qS = qbar * uav.wing_area_m2
+    lift = qS * uav.CL_alphadot * uav.c_over_2u0_s / uav.mass_kg
     return np.array([lift * math.sin(alpha), 0.0, -lift * math.cos(alpha), 0.0,
-                     qS * P.chord_m * P.Cm_alphadot * P.c_over_2u0_s * P.c7, 0.0])
+                     qS * uav.chord_m * uav.Cm_alphadot * uav.c_over_2u0_s * uav.c7, 0.0])
 
 
 def dynamics(params: TacticalUAV, x_in, controls, rho_kgpm3: float, gravity_mps2,
@@ -88,12 +88,12 @@ def dynamics(params: TacticalUAV, x_in, controls, rho_kgpm3: float, gravity_mps2
     needs no attitude.  With ``alphadot_rps=None`` alphadot is the consistent one,
     (u wdot - w udot)/(u^2 + w^2) of the very accelerations returned.
     """
-    P = params
+    uav = params
     u, v, w, p, q, r = (float(s) for s in x_in[:6])
-    X, Y, Z, L, M, N = aero_forces_moments(P, x_in, controls, rho_kgpm3,
+    X, Y, Z, L, M, N = aero_forces_moments(uav, x_in, controls, rho_kgpm3,
                                            0.0 if alphadot_rps is None else alphadot_rps)
-    c1, c2, c3, c4, c5, c6, c7, c8, c9 = P.inertia_constants
-    m = P.mass_kg
+    c1, c2, c3, c4, c5, c6, c7, c8, c9 = uav.inertia_constants
+    m = uav.mass_kg
     xdot = np.array([
         (X + float(controls[3])) / m - q * w + v * r + gravity_mps2[0],
         Y / m - r * u + p * w + gravity_mps2[1],
@@ -104,7 +104,7 @@ def dynamics(params: TacticalUAV, x_in, controls, rho_kgpm3: float, gravity_mps2
     ])
     if alphadot_rps is None:
         # alphadot = a0 + k alphadot with a0 from the alphadot-free accelerations; k < 0.
-        g_ad = alphadot_sensitivity(P, x_in, rho_kgpm3)
+        g_ad = alphadot_sensitivity(uav, x_in, rho_kgpm3)
         Vuw2 = u * u + w * w
         a0 = (u * xdot[2] - w * xdot[0]) / Vuw2
         k = (u * g_ad[2] - w * g_ad[0]) / Vuw2

@@ -11,6 +11,7 @@ Chosen here, because the thesis does not give them:
   thrust, inside the 2-5 deg and 20-140 N ranges of Figs. 7.4 and 7.6;
 - maximum thrust 350 N (a level turn plus a 5 m/s climb at 60 m/s needs ~300 N);
 - surface limits +-25 deg on aileron, elevator and rudder;
+- banks of at most 60 deg (load factor 2) in the maneuvers it is asked to fly;
 - u0 = 40 m/s (the cruise speed) as the reference speed of the nondimensional
   rates b/(2 u0) p, c/(2 u0) q of (7.14).
 
@@ -89,6 +90,7 @@ class TacticalUAV:
     aileron_max_rad: float = math.radians(25.0)
     elevator_max_rad: float = math.radians(25.0)
     rudder_max_rad: float = math.radians(25.0)
+    max_bank_rad: float = math.radians(60.0)  # load factor 2: the most it is flown at here
     g_mps2: float = G0_MPS2
     # (7.14) and Table 7.3
     CD0: float = 0.016

@@ -30,8 +30,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from flightfaux.jit import kernel
 from flightfaux.models.tactical_uav import eom
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.models.base import PseudoLinearModel
@@ -44,29 +44,29 @@ OUTER_STATE_NAMES = ("phi_rad", "theta_rad", "psi_rad", "h_m")
 
 def sdc_constants(params: TacticalUAV, rho_kgpm3: float) -> np.ndarray:
     """The flight-condition-independent products the inner SDC needs, in :func:`inner_sdc`'s order."""
-    P = params
-    c1, c2, c3, c4, c5, c6, c7, c8, c9 = P.inertia_constants
+    uav = params
+    c1, c2, c3, c4, c5, c6, c7, c8, c9 = uav.inertia_constants
     return np.array([
-        0.5 * rho_kgpm3 * P.wing_area_m2, P.mass_kg, P.span_m, P.chord_m,
-        P.b_over_2u0_s, P.c_over_2u0_s,
-        P.CD0, P.CD_alpha, P.CL0, P.CL_alpha, P.CL_q + P.CL_alphadot, P.CL_de, P.CD_de,
-        P.CY_beta, P.CY_p, P.CY_r, P.CY_da, P.CY_dr,
+        0.5 * rho_kgpm3 * uav.wing_area_m2, uav.mass_kg, uav.span_m, uav.chord_m,
+        uav.b_over_2u0_s, uav.c_over_2u0_s,
+        uav.CD0, uav.CD_alpha, uav.CL0, uav.CL_alpha, uav.CL_q + uav.CL_alphadot, uav.CL_de, uav.CD_de,
+        uav.CY_beta, uav.CY_p, uav.CY_r, uav.CY_da, uav.CY_dr,
         # roll (c3 L + c4 N), pitch (c7 M) and yaw (c4 L + c9 N) derivative combinations
-        c3 * P.Cl_beta + c4 * P.Cn_beta, c3 * P.Cl_p + c4 * P.Cn_p, c3 * P.Cl_r + c4 * P.Cn_r,
-        c3 * P.Cl_da + c4 * P.Cn_da, c3 * P.Cl_dr + c4 * P.Cn_dr,
-        c7 * P.Cm0, c7 * P.Cm_alpha, c7 * (P.Cm_q + P.Cm_alphadot), c7 * P.Cm_de,
-        c4 * P.Cl_beta + c9 * P.Cn_beta, c4 * P.Cl_p + c9 * P.Cn_p, c4 * P.Cl_r + c9 * P.Cn_r,
-        c4 * P.Cl_da + c9 * P.Cn_da, c4 * P.Cl_dr + c9 * P.Cn_dr,
+        c3 * uav.Cl_beta + c4 * uav.Cn_beta, c3 * uav.Cl_p + c4 * uav.Cn_p, c3 * uav.Cl_r + c4 * uav.Cn_r,
+        c3 * uav.Cl_da + c4 * uav.Cn_da, c3 * uav.Cl_dr + c4 * uav.Cn_dr,
+        c7 * uav.Cm0, c7 * uav.Cm_alpha, c7 * (uav.Cm_q + uav.Cm_alphadot), c7 * uav.Cm_de,
+        c4 * uav.Cl_beta + c9 * uav.Cn_beta, c4 * uav.Cl_p + c9 * uav.Cn_p, c4 * uav.Cl_r + c9 * uav.Cn_r,
+        c4 * uav.Cl_da + c9 * uav.Cn_da, c4 * uav.Cl_dr + c9 * uav.Cn_dr,
         c1, c2, c5, c6, c8])
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def _atan_ratio(t):
     """atan(t)/t, continuous at 0 (atan is accurate to full precision for tiny t)."""
     return math.atan(t) / t if t != 0.0 else 1.0
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def inner_sdc(k, x):
     """A_in, B_in from the constants k of :func:`sdc_constants` (compiled: called every step)."""
     (half_rho_S, m, b, c, bh, ch, CD0, CD_alpha, CL0, CL_alpha, CLqa, CL_de, CD_de,
@@ -123,7 +123,8 @@ def inner_sdc(k, x):
     return A, B
 
 
-def _checked_state(x_in) -> np.ndarray:
+def checked_state(x_in) -> np.ndarray:
+    """x_in[:6] as a float array, refused unless in forward flight (the SDC divides by u)."""
     x = np.ascontiguousarray(x_in[:6], dtype=float)
     if not x[0] > 0.0:
         raise ValueError(f"inner_matrices: the SDC needs forward flight, u > 0; got u = {x[0]} m/s")
@@ -132,7 +133,7 @@ def _checked_state(x_in) -> np.ndarray:
 
 def inner_matrices(params: TacticalUAV, x_in, rho_kgpm3: float) -> tuple[np.ndarray, np.ndarray]:
     """A_in(x_in) of (7.18)-(7.22) and B_in(x_in) of (7.23), with the changes of the module docstring."""
-    return inner_sdc(sdc_constants(params, rho_kgpm3), _checked_state(x_in))
+    return inner_sdc(sdc_constants(params, rho_kgpm3), checked_state(x_in))
 
 
 def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarray:
@@ -140,7 +141,7 @@ def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarr
     return np.concatenate([eom.gravity_body_mps2(params.g_mps2, phi, theta), np.zeros(3)])
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def outer_B(phi: float, theta: float) -> np.ndarray:
     """B_out(phi, theta) of (7.30), 4 x 6."""
     sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
@@ -173,7 +174,7 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         key = np.asarray(x, dtype=float).tobytes()
         if key not in last:
             last.clear()
-            last[key] = inner_sdc(k, _checked_state(x))
+            last[key] = inner_sdc(k, checked_state(x))
         return last[key]
 
     return PseudoLinearModel(
@@ -183,14 +184,3 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         disturbance_matrix=np.eye(6), H=np.eye(6),
         state_names=INNER_STATE_NAMES, input_names=INNER_INPUT_NAMES,
         disturbance_names=INNER_DISTURBANCE_NAMES, params={"rho_kgpm3": float(rho_kgpm3)})
-
-
-def outer_model() -> PseudoLinearModel:
-    """The outer-loop model (7.28): A_out = 0 (7.29), B_out(x_out) (7.30), H_out = I4, exact."""
-    def f(x, u, d, t):
-        return eom.kinematics(np.concatenate([u, x[:2]]))
-
-    return PseudoLinearModel(
-        name="tactical_uav_outer", f=f, sdc={"A": lambda x, t=0.0: np.zeros((4, 4))},
-        input_matrix=lambda x, t=0.0: outer_B(x[0], x[1]), H=np.eye(4),
-        state_names=OUTER_STATE_NAMES, input_names=INNER_STATE_NAMES, exact={"A"})

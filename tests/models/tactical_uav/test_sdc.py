@@ -134,17 +134,11 @@ def test_inner_matrices_need_forward_flight():
         sdc.inner_model(P, 0.0)
 
 
-def test_outer_model_is_exact_for_the_kinematics():
-    """B_out(phi, theta) u_out of (7.30) equals (7.7)-(7.10) exactly, A_out = 0."""
-    model = sdc.outer_model()
-    assert model.exact == {"A"} and model.n == 4 and model.m == 6
+def test_outer_B_is_exact_for_the_kinematics():
+    """B_out(phi, theta) u_out of (7.30) equals (7.7)-(7.10) exactly (with A_out = 0)."""
     for x, _ in envelope_states(50, seed=13):
         x_in, phi, theta = x[:6], x[6], x[7]
-        x_out = np.array([phi, theta, 2.0, 1000.0])
-        x = np.concatenate([x_in, x_out])
+        x = np.concatenate([x_in, [phi, theta, 2.0, 1000.0]])
         expected = eom.rhs(P, x, np.zeros(4), RHO)[6:]
-        np.testing.assert_array_equal(model.A(x_out), np.zeros((4, 4)))
         # One product of ~3 factors per term: rounding only.
         np.testing.assert_allclose(sdc.outer_B(phi, theta) @ x_in, expected, rtol=1e-13, atol=1e-12)
-        np.testing.assert_allclose(model.pseudo_linear_rhs(x_out, x_in), model.rhs(x_out, x_in),
-                                   rtol=1e-13, atol=1e-12)

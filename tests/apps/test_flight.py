@@ -8,26 +8,22 @@ import json
 import math
 import subprocess
 import sys
-from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from flightfaux import scenarios
-from flightfaux.apps.flight import fit_circle_radius_m, fly
+from flightfaux.apps.flight import fly
+from flightfaux.scenarios.maneuvers.coordinated_turn import fit_circle_radius_m
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 from flightfaux.telemetry.flight_figures import write_flight_figures
 from flightfaux.apps.replay import read_telemetry
 
 
 def short(name, controller, **atmosphere):
-    s = scenarios.load(name)
-    s = replace(s, flight=replace(s.flight, duration_s=30.0, settle_s=15.0),
-                maneuver=replace(s.maneuver, start_s=2.0),
-                controller=replace(s.controller, kind=controller),
-                atmosphere=replace(s.atmosphere, **atmosphere))
-    scenarios.validate(s)
-    return s
+    return scenarios.load(name).replace(flight={"duration_s": 30.0, "settle_s": 15.0},
+                                        maneuver={"start_s": 2.0},
+                                        controller={"kind": controller}, atmosphere=atmosphere)
 
 
 @pytest.mark.parametrize("controller", ["sdre", "fpre"])
@@ -68,8 +64,8 @@ def test_light_turbulence_meets_the_bounds(controller, tmp_path):
 def test_same_seed_same_telemetry_other_seed_other_telemetry(tmp_path):
     runs = {}
     for label, seed in (("a", 7), ("b", 7), ("c", 8)):
-        s = short("coordinated-turn-turbulent", "sdre", seed=seed)
-        s = replace(s, flight=replace(s.flight, duration_s=8.0, settle_s=4.0))
+        s = short("coordinated-turn-turbulent", "sdre", seed=seed).replace(
+            flight={"duration_s": 8.0, "settle_s": 4.0})
         fly(s, tmp_path / label)
         runs[label] = (tmp_path / label / "telemetry.csv").read_text()
     assert runs["a"] == runs["b"]

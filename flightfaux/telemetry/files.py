@@ -1,12 +1,15 @@
-"""telemetry.csv: one row per telemetry sample, written as the flight goes.
+"""The run folder's files: telemetry.csv as the flight goes, summary.json when it ends.
 
-Rows are flushed block by block, so a crash or Ctrl-C leaves a complete,
-readable file up to the last block.
+Rows are flushed block by block, so a crash or Ctrl-C leaves a complete, readable
+file up to the last block.  summary.json is written last, whole: to a temporary file
+that is then renamed over it.
 """
 
 from __future__ import annotations
 
 import csv
+import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -35,3 +38,16 @@ class CsvSink(Sink):
         if self._file is not None:
             self._file.close()
             self._file = None
+
+
+class SummarySink(Sink):
+    """summary.json: the summary a run is closed with, indented JSON."""
+
+    def __init__(self, path: Path | str):
+        self.path = Path(path)
+
+    def close(self, summary: dict) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(f".{self.path.name}.tmp")
+        tmp.write_text(json.dumps(summary, indent=2) + "\n")
+        os.replace(tmp, self.path)

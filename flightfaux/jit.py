@@ -1,0 +1,120 @@
+"""Compiled code: the decorator of every per-step kernel, and :func:`compose`.
+
+Kernels are numba functions compiled once per machine and cached on disk.  numba
+checks a cached function against its own source file only: a caller whose file did
+not change keeps the compiled code of a callee in another file even after that
+file changed.  flightfaux's kernels call across files (a cascade calls the models'
+matrices, the flight step calls the plant's and the policy's kernels), so their
+cache lives in ``__pycache__/numba-<hash>`` beside each source file, the hash
+taken over every package file that uses this module: an edit to any kernel
+recompiles all of them, never a stale mix.
+
+:func:`compose` is how a per-step procedure is written once and run two ways.  A
+*definition* is a plain function that calls its parts through global names
+(``OUTER``, ``LINK``, ...); binding those names to compiled kernels and compiling
+the result gives the fast path, binding them to Python callables gives the plain
+path that tests hold the fast one against.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import types
+from pathlib import Path
+
+import numba
+from numba.core import caching
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+KERNEL_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+
+def _source_hash() -> str:
+    """A hash of every package source that defines or composes kernels (they import this module)."""
+    h = hashlib.sha256()
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        text = path.read_bytes()
+        if b"flightfaux.jit" in text or path.name == "jit.py":
+            h.update(str(path.relative_to(PACKAGE_DIR)).encode())
+            h.update(text)
+    return h.hexdigest()[:16]
+
+
+SOURCE_HASH = _source_hash()
+
+
+# Public names since numba 0.61 or so; the underscored ones before.
+_InTree = getattr(caching, "InTreeCacheLocator", None) or caching._InTreeCacheLocator
+_CacheImpl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+
+
+class _SourceKeyedLocator(_InTree):
+    """numba's in-tree cache, one folder per :data:`SOURCE_HASH`, for this package's files only."""
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        self._cache_path = os.path.join(self._cache_path, f"numba-{SOURCE_HASH}")
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not Path(py_file).resolve().is_relative_to(PACKAGE_DIR):
+            return None
+        return super().from_function(py_func, py_file)
+
+
+if _SourceKeyedLocator not in _CacheImpl._locator_classes:
+    _CacheImpl._locator_classes.insert(0, _SourceKeyedLocator)
+
+
+def kernel(fn):
+    """Compile ``fn`` with numba (cached on disk, GIL released, numpy's float semantics)."""
+    return numba.njit(**KERNEL_OPTIONS)(fn)
+
+
+def _identity(part) -> str:
+    """What names a part in a composition's cache key: a function by where it is defined."""
+    fn = getattr(part, "py_func", part)
+    if callable(fn):
+        return f"{fn.__module__}.{fn.__qualname__}"
+    return repr(part)
+
+
+def compose(definition, *, compiled: bool, **parts):
+    """``definition`` with its global names ``parts`` bound; compiled with :func:`kernel` if asked.
+
+    A compiled composition is cached under a name made from its parts, so that two
+    compositions of one definition never share a cache entry.
+    """
+    unused = [p for p in parts if p not in definition.__code__.co_names]
+    if unused:
+        raise ValueError(f"compose: {definition.__name__} does not use {', '.join(unused)}")
+    scope = dict(definition.__globals__)
+    scope.update(parts)
+    fn = types.FunctionType(definition.__code__, scope, definition.__name__,
+                            definition.__defaults__, definition.__closure__)
+    key = ";".join(f"{name}={_identity(part)}" for name, part in sorted(parts.items()))
+    fn.__qualname__ = f"{definition.__qualname__}_{hashlib.sha256(key.encode()).hexdigest()[:12]}"
+    fn.__doc__ = definition.__doc__
+    fn.__module__ = definition.__module__
+    return kernel(fn) if compiled else fn
+
+
+def compiled_here(definition) -> bool:
+    """Whether some composition of ``definition`` is cached for these sources (to warn of a
+    long first compile before it starts)."""
+    folder = Path(definition.__code__.co_filename).parent / "__pycache__" / f"numba-{SOURCE_HASH}"
+    stem = Path(definition.__code__.co_filename).stem
+    return any(folder.glob(f"{stem}.{definition.__qualname__}_*.nbi"))
+
+
+def on_disk(*dispatchers) -> bool:
+    """Whether each compiled function has a cache index on disk (it then loads, not compiles).
+
+    Reads numba's cache layout, which is not public API: if that changes, say True (the
+    only use is to warn of a long first compile).
+    """
+    try:
+        return all(os.path.exists(d._cache._cache_file._index_path) for d in dispatchers)
+    except AttributeError:
+        return True

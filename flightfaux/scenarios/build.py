@@ -1,0 +1,90 @@
+"""A scenario built into its flight: the JSBSim aircraft, the autopilot, the reference, the
+recorder of the telemetry and the monitor of its metrics, for :func:`flightfaux.sim.run`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from flightfaux.autopilot import dual_loop
+from flightfaux.autopilot.dual_loop import Weights
+from flightfaux.control.cascade import Cascade
+from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
+from flightfaux.plants.jsbsim import JSBSimAircraft
+from flightfaux.scenarios.metrics import FlightMonitor
+from flightfaux.scenarios.schema import CONTROL_HZ, Scenario
+from flightfaux.sim.loop import BLOCK_STEPS, Result
+from flightfaux.sim.references import TableReference
+from flightfaux.sim.rows import RowRecorder
+from flightfaux.telemetry.columns import FLIGHT_COLUMNS
+
+
+@dataclass
+class FlightSetup:
+    """Everything :func:`flightfaux.sim.run` needs to fly ``scenario``, and what its files say."""
+
+    scenario: Scenario
+    plant: JSBSimAircraft
+    policy: Cascade
+    reference: TableReference
+    recorder: RowRecorder
+    monitor: FlightMonitor
+    steps: int
+    every: int      # control steps per telemetry row
+    meta: dict      # what the sinks are opened with
+    weights: Weights
+
+    def failure_text(self, result: Result) -> str | None:
+        return failure_text(result, self.plant.dt_s)
+
+
+def failure_text(result: Result, dt_s: float) -> str | None:
+    """How a flight's summary words what ended it, e.g. "t = 12.34 s: stalled (...)"."""
+    if result.completed:
+        return None
+    why = f"Riccati failure: {result.reason}" if result.cause == "riccati" else result.reason
+    return f"t = {result.stopped_at * dt_s:.2f} s: {why}"
+
+
+def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = True) -> FlightSetup:
+    """The flight of ``scenario``: JSBSim trimmed at its initial condition, in its atmosphere;
+    the dual-loop autopilot with its controller; the maneuver's commands completed by the
+    autopilot's steady-turn feed-forward."""
+    f, m, a, c = scenario.flight, scenario.maneuver, scenario.atmosphere, scenario.controller
+    dt = 1.0 / CONTROL_HZ
+    steps = int(round(f.duration_s * CONTROL_HZ))
+    every = max(1, int(round(CONTROL_HZ / f.telemetry_hz)))
+    update_every = max(1, int(round(CONTROL_HZ / c.gain_update_hz)))
+
+    plant = JSBSimAircraft(dt, altitude_m=f.altitude_m, airspeed_mps=f.airspeed_mps,
+                           heading_deg=f.heading_deg, latitude_deg=f.latitude_deg,
+                           longitude_deg=f.longitude_deg)
+    plant.trim()
+    if a.kind == "turbulent":
+        plant.set_turbulence(a.severity, a.seed)
+    plant.set_steady_wind(a.wind_north_mps, a.wind_east_mps, a.wind_down_mps)
+    uav, rho = plant.params, isa_density_kgpm3(f.altitude_m)
+
+    commands = m.commands(scenario, uav, steps, dt)
+    reference = TableReference(
+        dual_loop.reference_table(uav, rho, commands.phi_rad, commands.psi_rad, commands.h_m,
+                                  commands.airspeed_mps), dual_loop.REFERENCE_NAMES)
+    policy = dual_loop.autopilot(c.kind, uav, rho, dt, update_every=update_every,
+                                 weights=weights, compiled=compiled)
+    recorder = RowRecorder(FLIGHT_COLUMNS, measurement=plant.names, reference=reference.names,
+                           inputs=plant.input_names, diagnostics=policy.diagnostic_names,
+                           block_steps=BLOCK_STEPS)
+    monitor = FlightMonitor(FLIGHT_COLUMNS, dt, scenario.settle_s, commands.events,
+                            lambda result: failure_text(result, dt))
+    meta = {
+        "columns": FLIGHT_COLUMNS, "scenario": scenario.name, "controller": c.kind,
+        "limits": {"aileron_rad": uav.aileron_max_rad, "elevator_rad": uav.elevator_max_rad,
+                   "rudder_rad": uav.rudder_max_rad, "thrust_n": uav.thrust_max_n},
+        "params": {"gain_update_hz": c.gain_update_hz, "airspeed_mps": f.airspeed_mps,
+                   "altitude_m": f.altitude_m, **m.params(),
+                   **{f"R1_in_{i}": v for i, v in enumerate(weights.R1_in)},
+                   **{f"R2_in_{i}": v for i, v in enumerate(weights.R2_in)},
+                   **{f"R1_out_{i}": v for i, v in enumerate(weights.R1_out)},
+                   **{f"R2_out_{i}": v for i, v in enumerate(weights.R2_out)}},
+        "duration_s": f.duration_s, "telemetry_hz": f.telemetry_hz}
+    return FlightSetup(scenario, plant, policy, reference, recorder, monitor, steps, every, meta,
+                       weights)

@@ -1,0 +1,96 @@
+"""What a flight's summary says, measured over every control step from the settle time on,
+and the events the sinks see (the maneuver's moments, saturation episodes, the failure).
+
+The monitor reads the rows the loop records at the control rate, block by block, by
+column name, so it works on whatever layout the rows have that holds these columns.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SATURATION_GAP_S = 1.0  # one "control saturated" event per episode, not per step
+NEEDS = ("h_m", "h_cmd_m", "beta_rad", "phi_rad", "phi_cmd_rad", "north_m", "east_m",
+         "wind_north_mps", "wind_east_mps", "saturated")
+
+
+class FlightMonitor:
+    """Errors over every control step after ``settle_s``; events by block (:func:`sim.loop.run`).
+
+    ``events``: the maneuver's (step, text).  ``failure_text(result)`` words a failure.
+    """
+
+    def __init__(self, columns, dt_s: float, settle_s: float, events=(), failure_text=None):
+        missing = [c for c in NEEDS if c not in columns]
+        if missing:
+            raise ValueError(f"FlightMonitor: the rows lack {', '.join(missing)}")
+        self.col = {name: columns.index(name) for name in NEEDS}
+        self.dt_s, self.settle_s = dt_s, settle_s
+        self.events = sorted(events)
+        self.failure_text = failure_text
+        self.steps = self.saturated = 0
+        self._drift = np.zeros(2)  # the wind integrated so far: north, east
+        self._last_saturated_s = -math.inf
+        self._kept: dict[str, list[np.ndarray]] = {k: [] for k in ("h", "beta", "bank", "n", "e")}
+        self.emitted: list[dict] = []  # every event handed to the sinks, for the summary
+
+    def block(self, k0: int, rows: np.ndarray) -> list[tuple[float, str, str]]:
+        c, dt = self.col, self.dt_s
+        k = np.arange(k0, k0 + len(rows))
+        t = k * dt
+        sat = rows[:, c["saturated"]] != 0.0
+        self.steps += len(rows)
+        self.saturated += int(sat.sum())
+        # The wind integrated step by step (a running sum from the last block's), so that the
+        # air-relative track is the ground track less the drift.
+        drift = [np.cumsum(np.concatenate([[carry], rows[:, c[w]] * dt]))[1:]
+                 for carry, w in zip(self._drift, ("wind_north_mps", "wind_east_mps"))]
+        self._drift = np.array([drift[0][-1], drift[1][-1]])
+        late = t >= self.settle_s
+        if late.any():
+            r = rows[late]
+            self._kept["h"].append(r[:, c["h_m"]] - r[:, c["h_cmd_m"]])
+            self._kept["beta"].append(r[:, c["beta_rad"]])
+            self._kept["bank"].append(r[:, c["phi_rad"]] - r[:, c["phi_cmd_rad"]])
+            self._kept["n"].append(r[:, c["north_m"]] - drift[0][late])
+            self._kept["e"].append(r[:, c["east_m"]] - drift[1][late])
+        out = [(step * dt, text, "info") for step, text in self.events
+               if k0 <= step < k0 + len(rows)]
+        for ts in t[sat]:
+            if ts - self._last_saturated_s > SATURATION_GAP_S:
+                out.append((float(ts), "control saturated", "warning"))
+            self._last_saturated_s = ts
+        return self._emit(sorted(out, key=lambda e: e[0]))
+
+    def end(self, result) -> list[tuple[float, str, str]]:
+        if result.completed or self.failure_text is None:
+            return []
+        return self._emit([(result.stopped_at * self.dt_s,
+                            f"failure: {self.failure_text(result)}", "error")])
+
+    def _emit(self, events):
+        self.emitted += [{"t_s": t, "text": text, "level": level} for t, text, level in events]
+        return events
+
+    def kept(self, name: str) -> np.ndarray:
+        parts = self._kept[name]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def air_track(self) -> tuple[np.ndarray, np.ndarray]:
+        """North and east of the air-relative track after the settle time."""
+        return self.kept("n"), self.kept("e")
+
+    def summary(self) -> dict:
+        def stat(name, fn):
+            a = self.kept(name)
+            return float(fn(a)) if a.size else None
+
+        return {
+            "altitude_error_max_m": stat("h", lambda a: np.max(np.abs(a))),
+            "altitude_error_rms_m": stat("h", lambda a: np.sqrt(np.mean(a ** 2))),
+            "sideslip_max_deg": stat("beta", lambda a: np.degrees(np.max(np.abs(a)))),
+            "bank_error_rms_deg": stat("bank", lambda a: np.degrees(np.sqrt(np.mean(a ** 2)))),
+            "saturation_fraction": self.saturated / self.steps if self.steps else 0.0,
+        }

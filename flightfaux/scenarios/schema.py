@@ -1,0 +1,200 @@
+"""A flight scenario: TOML sections decoded into frozen, typed structures, then checked.
+
+Every key is known, typed and range-checked before anything flies; a bad file
+raises :class:`ScenarioError` with one line naming the key.  ``[maneuver]`` is one of
+the registered maneuver kinds (:mod:`flightfaux.scenarios.maneuvers`), chosen by its
+``kind``; the other sections are the same for every kind.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from typing import Union
+
+import msgspec
+
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.scenarios import maneuvers
+from flightfaux.scenarios.maneuvers.base import Maneuver, ScenarioError
+
+CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
+SEVERITIES = ("light", "moderate", "severe")
+DEFAULT_MANEUVER = "coordinated-turn"
+UAV = TacticalUAV()
+
+
+class Section(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
+    pass
+
+
+class Flight(Section):
+    duration_s: float = 120.0
+    airspeed_mps: float = 40.0
+    altitude_m: float = 1000.0
+    heading_deg: float = 0.0
+    latitude_deg: float = 39.9
+    longitude_deg: float = 32.8
+    settle_s: float | None = None  # default: the maneuver's (20 s after a turn begins)
+    telemetry_hz: float = 20.0
+
+
+class Atmosphere(Section):
+    kind: str = "uniform"
+    severity: str = "light"
+    seed: int = 1
+    wind_north_mps: float = 0.0
+    wind_east_mps: float = 0.0
+    wind_down_mps: float = 0.0
+
+
+class Controller(Section):
+    kind: str = "sdre"
+    gain_update_hz: float = CONTROL_HZ
+
+
+SECTIONS = {"flight": Flight, "maneuver": Maneuver, "atmosphere": Atmosphere,
+            "controller": Controller}
+
+
+class Scenario(msgspec.Struct, frozen=True):
+    name: str
+    flight: Flight
+    maneuver: Maneuver
+    atmosphere: Atmosphere
+    controller: Controller
+
+    @property
+    def bank_deg(self) -> float:
+        """The steepest bank the maneuver asks for at the flight's airspeed."""
+        return self.maneuver.bank_deg(self)
+
+    @property
+    def settle_s(self) -> float:
+        """When the metrics start: [flight] settle_s, or the maneuver's default."""
+        f = self.flight
+        if f.settle_s is not None:
+            return f.settle_s
+        return min(self.maneuver.default_settle_s, f.duration_s)
+
+    def replace(self, **sections) -> Scenario:
+        """This scenario with some keys changed, ``section={key: value}``, and checked again."""
+        changed = {name: msgspec.structs.replace(getattr(self, name), **keys)
+                   for name, keys in sections.items()}
+        s = msgspec.structs.replace(self, **changed)
+        validate(s)
+        return s
+
+    def with_overrides(self, *, controller=None, atmosphere=None, duration_s=None, seed=None):
+        """The scenario with command-line overrides applied and checked again."""
+        sections: dict[str, dict] = {}
+        if controller is not None:
+            sections["controller"] = {"kind": controller}
+        if atmosphere is not None or seed is not None:
+            sections["atmosphere"] = {k: v for k, v in (("kind", atmosphere), ("seed", seed))
+                                      if v is not None}
+        if duration_s is not None:
+            sections["flight"] = {"duration_s": float(duration_s)}
+        return self.replace(**sections)
+
+
+def _check(cond: bool, where: str, message: str):
+    if not cond:
+        raise ScenarioError(f"{where}: {message}")
+
+
+def validate(s: Scenario) -> None:
+    """Refuse what the aircraft cannot fly or the program cannot honour; one line naming the key."""
+    w = s.name
+    f, a, c = s.flight, s.atmosphere, s.controller
+    for section in (f, a, c):
+        for key in section.__struct_fields__:
+            value = getattr(section, key)
+            _check(not isinstance(value, float) or math.isfinite(value), w,
+                   f"[{_section_name(section)}] {key} = {value} is not a finite number")
+    _check(f.duration_s > 0, w, f"[flight] duration_s must be positive, got {f.duration_s}")
+    _check(f.airspeed_mps >= UAV.stall_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} "
+           f"is below the {UAV.stall_speed_mps:g} m/s stall speed")
+    _check(f.airspeed_mps <= UAV.max_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} is "
+           f"above the {UAV.max_speed_mps:g} m/s maximum speed")
+    _check(100.0 <= f.altitude_m <= 6000.0, w, f"[flight] altitude_m = {f.altitude_m} is outside "
+           f"100-6000 m")
+    _check(-90.0 <= f.latitude_deg <= 90.0, w, f"[flight] latitude_deg = {f.latitude_deg} is not "
+           f"a latitude")
+    _check(-180.0 <= f.longitude_deg <= 180.0, w, f"[flight] longitude_deg = {f.longitude_deg} is "
+           f"not a longitude")
+    _check(f.settle_s is None or 0 <= f.settle_s < f.duration_s, w,
+           f"[flight] settle_s = {f.settle_s} must lie within the flight (0 to duration_s)")
+    _check(0 < f.telemetry_hz <= CONTROL_HZ, w, f"[flight] telemetry_hz = {f.telemetry_hz} must be "
+           f"in (0, {CONTROL_HZ:g}] (at most every control step)")
+    s.maneuver.check(s)
+    _check(a.kind in ("uniform", "turbulent"), w,
+           f"[atmosphere] kind = {a.kind!r}; choose 'uniform' or 'turbulent'")
+    _check(a.severity in SEVERITIES, w,
+           f"[atmosphere] severity = {a.severity!r}; choose one of {', '.join(SEVERITIES)}")
+    _check(a.seed >= 0, w, f"[atmosphere] seed must be >= 0, got {a.seed}")
+    for key in ("wind_north_mps", "wind_east_mps", "wind_down_mps"):
+        _check(abs(getattr(a, key)) <= 20.0, w, f"[atmosphere] {key} = {getattr(a, key)} exceeds "
+               f"20 m/s")
+    _check(c.kind in ("sdre", "fpre"), w, f"[controller] kind = {c.kind!r}; choose 'sdre' or 'fpre'")
+    _check(0 < c.gain_update_hz <= CONTROL_HZ, w, f"[controller] gain_update_hz = "
+           f"{c.gain_update_hz} must be in (0, {CONTROL_HZ:g}]")
+    _check(c.kind == "sdre" or c.gain_update_hz == CONTROL_HZ, w,
+           "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step")
+
+
+def _section_name(section) -> str:
+    return next(name for name, cls in SECTIONS.items() if isinstance(section, cls))
+
+
+_AT = re.compile(r" - at `\$\.?([\w.\[\]]*)`$")
+
+
+def _decode(section: str, cls, table, where: str):
+    """A TOML table as the section's structure; msgspec's complaint rephrased to name the key."""
+    if not isinstance(table, dict):
+        raise ScenarioError(f"{where}: [{section}] must be a table")
+    try:
+        return msgspec.convert(table, cls)
+    except msgspec.ValidationError as exc:
+        text = str(exc)
+        unknown = re.match(r"Object contains unknown field `(.+)`", text)
+        if unknown:
+            kinds = cls.__args__ if hasattr(cls, "__args__") else (cls,)
+            known = [k for kind in kinds if table.get("kind", kind_tag(kind)) == kind_tag(kind)
+                     for k in kind.__struct_fields__]
+            raise ScenarioError(f"{where}: unknown key [{section}] {unknown.group(1)} "
+                                f"(known: {', '.join(known)})") from None
+        at = _AT.search(text)
+        key = at.group(1) if at else ""
+        message = text[:at.start()] if at else text
+        if key == "kind":
+            raise ScenarioError(f"{where}: [{section}] kind = {table.get('kind')!r}; choose one of "
+                                f"{', '.join(maneuvers.kinds())}") from None
+        raise ScenarioError(f"{where}: [{section}] {key}: {message[0].lower()}{message[1:]}") from None
+
+
+def kind_tag(cls) -> str | None:
+    return cls.__struct_config__.tag
+
+
+def parse(text: str, name: str) -> Scenario:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{name}: not valid TOML ({exc})") from None
+    unknown = set(data) - set(SECTIONS)
+    if unknown:
+        raise ScenarioError(f"{name}: unknown section [{sorted(unknown)[0]}] "
+                            f"(known: {', '.join(SECTIONS)})")
+    table = data.get("maneuver", {})
+    if isinstance(table, dict):
+        table = {"kind": DEFAULT_MANEUVER, **table}
+    parts = {sec: _decode(sec, cls, data.get(sec, {}), name) for sec, cls in SECTIONS.items()
+             if sec != "maneuver"}
+    kinds = tuple(maneuvers.kinds().values())
+    parts["maneuver"] = _decode("maneuver", Union[kinds] if len(kinds) > 1 else kinds[0], table, name)
+    s = Scenario(name=name, **parts)
+    validate(s)
+    return s

@@ -1,0 +1,82 @@
+"""Ctrl-C, SIGTERM and SIGHUP end a run the same way: as an exception the loop catches.
+
+Inside :func:`as_exceptions` the three signals raise :class:`Stopped` (SIGINT stays
+Python's KeyboardInterrupt, which the loop treats alike); inside :func:`deferred`,
+where a run writes what it flew, a signal is remembered and raised once the block is
+done, so that a second Ctrl-C cannot tear the files.  Only the main thread may set
+signal handlers; elsewhere (a Dask worker's thread) both are no-ops.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from contextlib import contextmanager
+
+SIGNALS = {signal.SIGTERM: "SIGTERM"}
+if hasattr(signal, "SIGHUP"):
+    SIGNALS[signal.SIGHUP] = "SIGHUP"
+
+
+class Stopped(Exception):
+    """A run ended by a signal; ``reason`` says which."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+def _reason(signum: int) -> str:
+    return "interrupted" if signum == signal.SIGINT else f"terminated by {SIGNALS[signum]}"
+
+
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def as_exceptions():
+    """SIGTERM and SIGHUP raise Stopped, SIGINT KeyboardInterrupt-as-Stopped, in the block."""
+    if not _main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise Stopped(_reason(signum))
+
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, *SIGNALS)}
+    try:
+        yield
+    except KeyboardInterrupt:
+        raise Stopped("interrupted") from None
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+@contextmanager
+def deferred():
+    """Signals wait until the block is done; the first one is then raised as Stopped."""
+    if not _main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum))
+                for s in (signal.SIGINT, *SIGNALS)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    if caught:
+        raise Stopped(_reason(caught[0]))
+
+
+def interrupt_in(exc: BaseException | None) -> bool:
+    """Ctrl-C while a compiled kernel hands its results back to Python reaches the loop as a
+    SystemError caused by the KeyboardInterrupt or Stopped (numba wraps it)."""
+    while exc is not None:
+        if isinstance(exc, (KeyboardInterrupt, Stopped)):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
