@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 
 EXIT_USAGE = 2
-DEFAULT_MAVLINK = "udpout:127.0.0.1:14550"
 
 
 class UsageError(Exception):
@@ -38,13 +37,13 @@ def _example(args) -> int:
         raise UsageError(f"flightfaux example: unknown example {args.id!r}; "
                          f"known: {', '.join(examples)}")
     out = Path(args.out or f"out/example-{args.id}")
-    if args.rerun is not None:
-        from flightfaux.telemetry.rerun_sink import validate_target
-        try:
-            validate_target(args.rerun)
-        except ValueError as exc:
-            raise UsageError(f"flightfaux example: {exc}") from None
-    summary = run_example(args.id, out, rerun=args.rerun)
+    sinks = _sinks(args, out)
+    try:
+        summary = run_example(args.id, out, sinks=list(sinks.values()))
+    except ValueError as exc:
+        if not sinks:
+            raise
+        raise UsageError(f"flightfaux example: {exc}") from None  # sinks for an example without runs
     for name, v in summary["variants"].items():
         status = "converged" if v["converged"] else "did not converge"
         print(f"  {name:<16} {status:<17} final error {v['final_error']:.3g}  "
@@ -74,56 +73,50 @@ def _fly(args) -> int:
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
     from flightfaux.apps.flight import fly
-    from flightfaux.apps.replay import live_sinks, read_telemetry
-    from flightfaux.telemetry.flight_figures import write_flight_figures
 
-    sinks = _live_sinks(live_sinks, args)
     out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
+    sinks = _sinks(args, out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
     _warn_first_compile()
-    summary = fly(scenario, out, sinks=sinks)
-    if not args.no_figures:
-        _, rows = read_telemetry(out / "telemetry.csv")
-        if len(rows):
-            write_flight_figures(rows, out, f"{scenario.controller.kind.upper()}")
+    summary = fly(scenario, out, sinks=list(sinks.values()))
     _print_summary(summary)
     return 0 if summary["completed"] else 1
 
 
-def _live_sinks(factory, args):
-    """MAVLink / Rerun sinks from the options; a malformed URL or target is a usage error."""
-    try:
-        return factory(args.mavlink, args.realtime, args.rerun)
-    except ValueError as exc:
-        raise UsageError(f"flightfaux {args.command}: {exc}") from None
-
-
 def _replay(args) -> int:
     from flightfaux.apps.replay import replay
+    from flightfaux.telemetry import registry
 
-    if args.mavlink is None and args.rerun is None:
-        raise UsageError("flightfaux replay: give --mavlink [URL], --rerun TARGET, or both")
+    sinks = _sinks(args, Path(args.run_dir))
+    if not registry.outputs(sinks):
+        raise UsageError(f"flightfaux replay: give {registry.output_usage('replay')}")
     try:
-        n = replay(args.run_dir, mavlink_url=args.mavlink, realtime=args.realtime,
-                   rerun_target=args.rerun)
+        n = replay(args.run_dir, sinks=sinks)
     except ValueError as exc:
         raise UsageError(f"flightfaux replay: {exc}") from None
     print(f"replayed {n} telemetry rows from {args.run_dir}")
     return 0
 
 
-def _add_live_options(p, what: str) -> None:
-    p.add_argument("--mavlink", nargs="?", const=DEFAULT_MAVLINK, metavar="URL",
-                   help=f"stream {what} over MAVLink 2 (pymavlink connection string: udpout:HOST:PORT, "
-                        f"tcpin:0.0.0.0:PORT, tcp:HOST:PORT or a serial device; default "
-                        f"{DEFAULT_MAVLINK}, where QGroundControl and MAVProxy listen)")
-    p.add_argument("--realtime", action="store_true",
-                   help="pace the run to the wall clock so a ground station shows it live")
-    p.add_argument("--rerun", metavar="TARGET",
-                   help="Rerun recording: a .rrd path, 'spawn' (open the viewer) or a viewer URL "
-                        "(rerun+http://HOST:PORT/proxy)")
+def _add_sink_options(p, command: str) -> None:
+    """The options of every sink kind that ``command`` offers (flightfaux.telemetry.registry)."""
+    from flightfaux.telemetry import registry
+
+    for kind in registry.offered(command):
+        for option in kind.options:
+            p.add_argument(option.flag, **option.arguments(command))
+
+
+def _sinks(args, out_dir: Path) -> dict:
+    """The sinks the parsed options ask for, by kind; a bad URL, target or value is a usage error."""
+    from flightfaux.telemetry import registry
+
+    try:
+        return registry.build(args.command, vars(args), registry.Context(args.command, out_dir))
+    except ValueError as exc:
+        raise UsageError(f"flightfaux {args.command}: {exc}") from None
 
 
 def _sweep(args) -> int:
@@ -159,9 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("id", nargs="?", help="example number as in the thesis, e.g. 2.5 or 6.10")
     ex.add_argument("--list", action="store_true", help="list the examples and exit")
     ex.add_argument("--out", metavar="DIR", help="output folder (default out/example-ID)")
-    ex.add_argument("--rerun", metavar="TARGET",
-                    help="also write each variant's states, inputs and errors to Rerun: a .rrd "
-                         "path, 'spawn' or a viewer URL")
+    _add_sink_options(ex, "example")
     ex.set_defaults(func=_example)
 
     fl = sub.add_parser("fly", help="fly a scenario in JSBSim with the dual-loop SDRE/FPRE autopilot",
@@ -176,8 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")
     fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
     fl.add_argument("--out", metavar="DIR", help="output folder (default out/SCENARIO-CONTROLLER)")
-    fl.add_argument("--no-figures", action="store_true", help="write no PNG figures")
-    _add_live_options(fl, "the flight")
+    _add_sink_options(fl, "fly")
     fl.set_defaults(func=_fly)
 
     rp = sub.add_parser("replay", help="stream a finished run to a ground station or re-create its "
@@ -185,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Replay DIR/telemetry.csv (and the events in DIR/summary.json) "
                                     "through the same sinks as a live flight.")
     rp.add_argument("run_dir", metavar="DIR", help="a folder written by flightfaux fly")
-    _add_live_options(rp, "the recorded flight")
+    _add_sink_options(rp, "replay")
     rp.set_defaults(func=_replay)
 
     from flightfaux.apps.sweeps import add_sweep_arguments

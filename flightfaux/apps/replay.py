@@ -1,4 +1,5 @@
-"""Replay a recorded flight through the live sinks (MAVLink, Rerun).
+"""Replay a recorded flight through the sinks of :mod:`flightfaux.telemetry.registry`
+(MAVLink, Rerun, the progress bar).
 
 A run folder holds ``telemetry.csv`` (first line: column names, as in
 :data:`~flightfaux.telemetry.columns.FLIGHT_COLUMNS`; extra columns are ignored,
@@ -6,7 +7,7 @@ optional ones may be missing) and optionally ``summary.json``, whose keys
 ``limits``, ``params`` and ``scenario`` become the sinks' meta and whose
 ``events`` (a list of {"t_s", "text", "level"}) are replayed at their times.
 The sinks get exactly the calls of a live flight: open, samples in blocks,
-event, close(summary).
+event, close(summary), finish().
 """
 
 from __future__ import annotations
@@ -14,14 +15,14 @@ from __future__ import annotations
 import csv
 import json
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from flightfaux.telemetry.mavlink_sink import MavlinkSink
-from flightfaux.telemetry.progress import Progress
-from flightfaux.telemetry.rerun_sink import POSE_COLUMNS, RerunSink
 from flightfaux.sim.sink import Sink, SinkSet
+from flightfaux.telemetry import registry
+from flightfaux.telemetry.rerun_sink import POSE_COLUMNS
 
 
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)
@@ -83,55 +84,49 @@ def _events(summary: dict) -> list[tuple[float, str, str]]:
     return sorted(events, key=lambda e: e[0])
 
 
-def live_sinks(mavlink_url: str | None = None, realtime: bool = False,
-               rerun_target: str | None = None) -> list[Sink]:
-    """The sinks a command's options ask for (``fly`` and ``replay``); ValueError for a bad URL or target."""
-    sinks: list[Sink] = []
-    if mavlink_url is not None:
-        sinks.append(MavlinkSink(mavlink_url, realtime=realtime))
-    if rerun_target is not None:
-        sinks.append(RerunSink(rerun_target))
-    return sinks
-
-
 def replay(run_dir, mavlink_url: str | None = None, realtime: bool = False,
-           rerun_target: str | None = None) -> int:
+           rerun_target: str | None = None, *, sinks: Mapping[str, Sink] | None = None) -> int:
     """Stream run_dir/telemetry.csv to a MAVLink ground station and/or a Rerun target; return the rows sent.
 
-    ``realtime=True`` paces the MAVLink stream to the wall clock.  Bad arguments
-    and unreadable files raise ValueError with one line saying what to fix.
+    ``realtime=True`` paces the MAVLink stream to the wall clock.  ``sinks`` (by kind
+    name, as :func:`flightfaux.telemetry.registry.build` makes them from the CLI's
+    options) replace those the keywords ask for.  Bad arguments and unreadable files
+    raise ValueError with one line saying what to fix.
     """
-    if mavlink_url is None and rerun_target is None:
-        raise ValueError("replay: give a MAVLink URL, a Rerun target, or both")
-    sinks = live_sinks(mavlink_url, realtime, rerun_target)
     run_dir = Path(run_dir)
+    if sinks is None:
+        sinks = registry.build("replay", {"mavlink": mavlink_url, "realtime": realtime, "rerun": rerun_target},
+                               registry.Context("replay", run_dir))
+    outputs = [sinks[name] for name in registry.outputs(sinks)]
+    if not outputs:
+        raise ValueError("replay: give a MAVLink URL, a Rerun target, or both")
     columns, rows = read_telemetry(run_dir / "telemetry.csv")
     if len(rows) == 0:
         raise ValueError(f"{run_dir / 'telemetry.csv'}: has a header but no rows to replay")
     summary = _read_summary(run_dir)
     events = _events(summary)
     t = rows[:, columns.index("t_s")]
-    meta = {"columns": columns, "replay_of": str(run_dir), **{k: summary[k] for k in META_KEYS if k in summary}}
+    meta = {"columns": columns, "replay_of": str(run_dir), "duration_s": float(t[-1]),
+            **{k: summary[k] for k in META_KEYS if k in summary}}
 
     # blocks of BLOCK_S, cut also where an event falls, so each event follows its sample
     starts = np.searchsorted(t, t[0] + BLOCK_S * np.arange(1, int((t[-1] - t[0]) / BLOCK_S) + 1))
     at = np.searchsorted(t, [e[0] for e in events], side="right")
     cuts = sorted({0, len(t), *starts.tolist(), *at.tolist()})
-    fan = SinkSet(sinks)
+    fan = SinkSet(sinks.values())
     fan.open(meta)
     try:
         k = 0
-        with Progress("replay") as bar:
-            for a, b in zip(cuts[:-1], cuts[1:]):
-                if not fan.sinks:
-                    raise RuntimeError("replay: every sink failed; see the errors above")
-                while k < len(events) and at[k] <= a:
-                    fan.event(*events[k])
-                    k += 1
-                fan.samples(t[a:b], rows[a:b])
-                bar.update(float(t[b - 1]), float(t[-1]))
-            for event in events[k:]:
-                fan.event(*event)
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            if not any(sink in fan.sinks for sink in outputs):
+                raise RuntimeError("replay: every sink failed; see the errors above")
+            while k < len(events) and at[k] <= a:
+                fan.event(*events[k])
+                k += 1
+            fan.samples(t[a:b], rows[a:b])
+        for event in events[k:]:
+            fan.event(*event)
     finally:
         fan.close(summary)
+        fan.finish()
     return len(t)

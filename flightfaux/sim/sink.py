@@ -1,12 +1,16 @@
 """The sink contract: a run hands every sink the same calls, in this order.
 
-    open(meta)              once, before the first sample (meta: scenario, controller, ...)
+    open(meta)              once per run, before its first sample (meta: scenario, controller, ...)
     samples(t_s, rows)      a block of rows (2-D array, columns as ``columns``), in time order
     event(t_s, text, level) something happened (turn entry, saturation, failure, end of run)
-    close(summary)          once, always (also after a failure or Ctrl-C), with the run's summary
+    close(summary)          once per run, always (also after a failure or Ctrl-C), with its summary
+    finish()                once, after the last run: release files, streams and connections
 
-Sinks only read.  A sink that fails must not stop the flight: the flight loop
-reports the sink's error once and carries on without it.
+A sink may be handed several runs (the variants of a thesis example), each open ...
+close; finish() comes after the last one, so what the runs share (one Rerun
+recording) stays open between them.  Sinks only read.  A sink that fails must not
+stop the flight: the flight loop reports the sink's error once and carries on
+without it.
 """
 
 from __future__ import annotations
@@ -33,12 +37,17 @@ class Sink:
         """A discrete event; ``level`` is "info", "warning" or "error"."""
 
     def close(self, summary: dict) -> None:
-        """Called once at the end, whatever ended the run."""
+        """Called once at the end of each run, whatever ended it."""
+
+    def finish(self) -> None:
+        """Called once after the last run: nothing more will come."""
 
 
 class SinkSet:
-    """Hands every call to every sink.  One that raises is reported once, closed and
-    dropped; the others carry on (a sink's failure never ends a run)."""
+    """Hands every call to every sink.  One that raises is reported once and dropped; on
+    its way out it is closed (unless closing failed) and finished (unless finishing
+    failed), so its files and streams are released.  The others carry on (a sink's
+    failure never ends a run)."""
 
     def __init__(self, sinks):
         self.sinks = list(sinks)
@@ -51,11 +60,7 @@ class SinkSet:
                 log.error("flightfaux: %s.%s failed (%s); continuing without it",
                           type(sink).__name__, method, exc)
                 self.sinks.remove(sink)
-                if method != "close":
-                    try:
-                        sink.close({"failure": f"sink failed: {exc}"})
-                    except Exception:  # already reported; closing is best effort
-                        pass
+                _release(sink, method, exc)
 
     def open(self, meta: dict) -> None:
         self._call("open", meta)
@@ -68,3 +73,21 @@ class SinkSet:
 
     def close(self, summary: dict) -> None:
         self._call("close", summary)
+
+    def finish(self) -> None:
+        self._call("finish")
+
+
+def _release(sink: Sink, failed: str, exc: Exception) -> None:
+    """Close and finish a dropped sink: it gets no more calls."""
+    if failed not in ("close", "finish"):
+        _quietly(sink.close, {"failure": f"sink failed: {exc}"})
+    if failed != "finish":
+        _quietly(sink.finish)
+
+
+def _quietly(call, *args) -> None:
+    try:
+        call(*args)
+    except Exception:  # the sink's failure is already reported; releasing is best effort
+        pass

@@ -26,12 +26,14 @@ class CsvSink(Sink):
         super().open(meta)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = self.path.open("w", newline="")
-        self._writer = csv.writer(self._file)
-        self._writer.writerow(self.columns)
+        csv.writer(self._file).writerow(self.columns)
         self._file.flush()
+        # A row is one %-format of all its numbers, as csv.writer would lay them out (12
+        # significant digits, CRLF); per value, formatting costs a third as much.
+        self._row_format = ",".join(["%.12g"] * len(self.columns)) + "\r\n"
 
     def samples(self, t_s: np.ndarray, rows: np.ndarray) -> None:
-        self._writer.writerows([[f"{v:.12g}" for v in row] for row in rows])
+        self._file.write("".join(self._row_format % tuple(row) for row in rows.tolist()))
         self._file.flush()
 
     def close(self, summary: dict) -> None:

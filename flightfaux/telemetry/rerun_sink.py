@@ -1,7 +1,10 @@
-"""Rerun recordings: a flight as it flies (:class:`RerunSink`) and a thesis example's runs
-(:func:`log_example`).
+"""Rerun recordings of the runs a sink is handed: flights, and the runs of a thesis example.
 
-A flight's recording, on the ``sim_time`` (duration) timeline:
+One :class:`RerunSink` makes one recording: it starts at the first open() and is
+completed by finish(), so the variants of an example, handed over one run after
+another, land in one recording.  What a run looks like depends on ``meta["kind"]``.
+
+A flight (any kind but "trajectory"), on the ``sim_time`` (duration) timeline:
 
     world                   ViewCoordinates RIGHT_HAND_Z_DOWN: x north, y east, z down (NED)
     world/track             LineStrips3D, the whole path so far (logged once per flush)
@@ -16,8 +19,14 @@ A flight's recording, on the ``sim_time`` (duration) timeline:
     events                  TextLog, one per event()
 
 Samples are buffered and sent in bulk (``send_columns``) every FLUSH_EVERY_S of sim
-time and at close, so a crash loses at most one block.  Each sink has its own
-``rr.RecordingStream``, so runs in one process never mix.
+time and at close, so a crash loses at most one block.
+
+A model run (kind "trajectory", columns as :mod:`~flightfaux.telemetry.trajectory_runs`
+lays them out): variants/<run>/x/<state>, variants/<run>/u/<input> and variants/<run>/z,
+on the "step" sequence timeline for a discrete run and on "sim_time" otherwise.  Its
+blueprint, sent at finish(), puts the runs of each state, input and z in one plot.
+
+Each sink has its own ``rr.RecordingStream``, so sinks in one process never mix.
 """
 
 from __future__ import annotations
@@ -26,7 +35,6 @@ import logging
 import math
 import socket
 from pathlib import Path
-from typing import TYPE_CHECKING
 from urllib.parse import urlsplit
 
 import numpy as np
@@ -35,16 +43,14 @@ import rerun.blueprint as rrb
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.sim.sink import Sink
-
-if TYPE_CHECKING:
-    from flightfaux.apps.examples.registry import ExampleOutput
+from flightfaux.telemetry import trajectory_runs
 
 log = logging.getLogger(__name__)
 
 APP_ID = "flightfaux"
 FLUSH_EVERY_S = 10.0
 VIEWER_TIMEOUT_S = 1.0   # to reach a viewer's port before connecting (Rerun itself waits 5 s)
-FINISH_TIMEOUT_S = 10.0  # for the last data to reach the file or viewer at close
+FINISH_TIMEOUT_S = 10.0  # for the last data to reach the file or viewer at finish()
 TIMELINE = "sim_time"
 DEG = 180.0 / math.pi
 POSE_COLUMNS = ("north_m", "east_m", "h_m", "phi_rad", "theta_rad", "psi_rad")  # what the 3D view needs
@@ -52,6 +58,7 @@ URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
 
 CMD_RGB, ACTUAL_RGB = (230, 120, 30), (30, 110, 220)
 XYZ_RGB = ((220, 60, 60), (60, 170, 60), (60, 90, 220))
+PALETTE = (ACTUAL_RGB, CMD_RGB, *XYZ_RGB, (120, 120, 120), (170, 60, 170))  # one colour per run
 
 
 def _pair(quantity: str, column: str, cmd_column: str, scale: float = 1.0):
@@ -175,28 +182,73 @@ def flight_blueprint() -> rrb.Blueprint:
 
 
 class RerunSink(Sink):
-    """Record a flight for the Rerun viewer; ``target`` as :func:`validate_target` accepts."""
+    """Record the runs handed to it for the Rerun viewer; ``target`` as :func:`validate_target` accepts.
+
+    close() sends what the run left buffered; finish() completes the recording (the
+    .rrd file's footer, or the end of the viewer stream).
+    """
 
     def __init__(self, target: str):
         self.target = validate_target(target)
         self._rec: rr.RecordingStream | None = None
+        self._run: _FlightRun | _TrajectoryRun | None = None
+        self._runs = 0
+        self._plots: dict[str, list[str]] = {}  # trajectory runs: plot title -> entity paths
 
     def open(self, meta: dict) -> None:
         super().open(meta)
-        index = {name: i for i, name in enumerate(self.columns)}
+        trajectory = meta.get("kind") == trajectory_runs.KIND
+        run = _TrajectoryRun(meta, self._runs) if trajectory else _FlightRun(self.columns)
+        if self._rec is None:
+            name = str(meta.get("recording", meta.get("scenario", "flight")))
+            self._rec = _start(self.target, None if trajectory else flight_blueprint(), name)
+        run.start(self._rec)
+        if trajectory:
+            for title, entity, *_ in run.plots():
+                self._plots.setdefault(title, []).append(entity)
+        self._run, self._runs = run, self._runs + 1
+
+    def samples(self, t_s, rows) -> None:
+        self._run.samples(t_s, rows)
+
+    def event(self, t_s: float, text: str, level: str = "info") -> None:
+        if level not in LEVELS:
+            raise ValueError(f"event level {level!r}: use one of {', '.join(LEVELS)}")
+        self._run.event(t_s, str(text), LEVELS[level])
+
+    def close(self, summary: dict) -> None:
+        if self._run is not None:
+            self._run.close()
+            self._run = None
+
+    def finish(self) -> None:
+        if self._rec is None:
+            return
+        if self._plots:
+            self._rec.send_blueprint(trajectory_blueprint(self._plots))
+        _finish(self._rec)
+        self._rec = None
+
+
+class _FlightRun:
+    """A flight's entities (see the module docstring), sent in blocks of FLUSH_EVERY_S."""
+
+    def __init__(self, columns):
+        index = {name: i for i, name in enumerate(columns)}
         for name in POSE_COLUMNS:
             if name not in index:
                 raise ValueError(f"RerunSink: the telemetry has no {name!r} column; it needs {', '.join(POSE_COLUMNS)}")
         self._pose = [index[n] for n in POSE_COLUMNS]
-        self._series = [(entity, index[col], scale) for entity, col, scale, _ in SERIES if col in index]
+        self._series = [(entity, index[col], scale, rgb) for entity, col, scale, rgb in SERIES if col in index]
         self._t, self._rows, self._track = [], [], []
         self._flushed_s = -math.inf
-        self._rec = rec = _start(self.target, flight_blueprint(), str(meta.get("scenario", "flight")))
+
+    def start(self, rec: rr.RecordingStream) -> None:
+        self._rec = rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_DOWN, static=True)
         rec.log("world/aircraft/shape", aircraft_shape(), static=True)
-        for entity, col, _, rgb in SERIES:
-            if col in index:
-                rec.log(entity, rr.SeriesLines(names=[entity.rsplit("/", 1)[-1]], colors=[rgb]), static=True)
+        for entity, _, _, rgb in self._series:
+            rec.log(entity, rr.SeriesLines(names=[entity.rsplit("/", 1)[-1]], colors=[rgb]), static=True)
 
     def samples(self, t_s, rows) -> None:
         t_s = np.asarray(t_s, dtype=float).reshape(-1)
@@ -209,18 +261,12 @@ class RerunSink(Sink):
         if t_s[-1] - self._flushed_s >= FLUSH_EVERY_S:
             self._flush()
 
-    def event(self, t_s: float, text: str, level: str = "info") -> None:
-        if level not in LEVELS:
-            raise ValueError(f"event level {level!r}: use one of {', '.join(LEVELS)}")
+    def event(self, t_s: float, text: str, level) -> None:
         self._rec.set_time(TIMELINE, duration=_duration(t_s))
-        self._rec.log("events", rr.TextLog(str(text), level=LEVELS[level]))
+        self._rec.log("events", rr.TextLog(text, level=level))
 
-    def close(self, summary: dict) -> None:
-        if self._rec is None:
-            return
+    def close(self) -> None:
         self._flush()
-        _finish(self._rec)
-        self._rec = None
 
     def _flush(self) -> None:
         if not self._t:
@@ -236,7 +282,7 @@ class RerunSink(Sink):
         self._track.append(position)
         rec.set_time(TIMELINE, duration=_duration(t[-1]))
         rec.log("world/track", rr.LineStrips3D([np.concatenate(self._track)], colors=[ACTUAL_RGB]))
-        for entity, i, scale in self._series:
+        for entity, i, scale, _ in self._series:
             rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=rows[:, i] * scale))
 
 
@@ -244,45 +290,64 @@ def _part(name: str) -> str:
     return rr.escape_entity_path_part(str(name))
 
 
-def log_example(output: ExampleOutput, target: str, example_id: str) -> None:
-    """One recording of an example's runs: variants/<name>/x/<state>, u/<input>, z.
+class _TrajectoryRun:
+    """One model run under variants/<run>: an entity per state and input, one for z (all of its
+    components); sent whole at close, in the colour of the ``number``-th run."""
 
-    Discrete runs are on the "step" sequence timeline (k), continuous ones on
-    "sim_time".  The blueprint puts the variants of each state, input and z together.
-    """
-    target = validate_target(target)
-    if not output.trajectories:
-        raise ValueError(f"example {example_id} produced no trajectories to record")
-    views: dict[str, list[str]] = {}
-    for variant, traj in output.trajectories.items():
-        for group, names in (("x", traj.state_names), ("u", traj.input_names)):
-            for name in names:
-                views.setdefault(f"{group}: {name}", []).append(f"variants/{_part(variant)}/{group}/{_part(name)}")
-        if traj.z is not None:
-            views.setdefault("z", []).append(f"variants/{_part(variant)}/z")
-    blueprint = rrb.Blueprint(rrb.Grid(*(rrb.TimeSeriesView(name=title, origin="/", contents=paths)
-                                         for title, paths in views.items())), collapse_panels=True)
-    rec = _start(target, blueprint, f"example {example_id}")
-    palette = (ACTUAL_RGB, CMD_RGB, *XYZ_RGB, (120, 120, 120), (170, 60, 170))
-    for k, (variant, traj) in enumerate(output.trajectories.items()):
-        rgb, base = palette[k % len(palette)], f"variants/{_part(variant)}"
+    def __init__(self, meta: dict, number: int):
+        self.name, self.discrete, self.number = str(meta["run"]), bool(meta.get("discrete")), number
+        self.base = f"variants/{_part(self.name)}"
+        self._groups: dict[str, list[tuple[int, str]]] = {}
+        for i, column in enumerate(meta["columns"]):
+            group, name = trajectory_runs.split(column)
+            self._groups.setdefault(group, []).append((i, name))
+        self._t, self._rows = [], []
 
-        def times(n: int, traj=traj):
-            if traj.discrete:
-                return [rr.TimeColumn("step", sequence=np.arange(n))]
-            return [rr.TimeColumn(TIMELINE, duration=_duration(traj.t[:n]))]
+    def plots(self):
+        """(plot title, entity, column indices, series names, colours) of each entity of the run;
+        the runs of one state, input or z share the plot of that title."""
+        rgb = PALETTE[self.number % len(PALETTE)]
+        for group in ("x", "u"):
+            for i, name in self._groups.get(group, []):
+                yield f"{group}: {name}", f"{self.base}/{group}/{_part(name)}", [i], [self.name], [rgb]
+        z = self._groups.get("z", [])
+        if z:
+            names = [self.name] if len(z) == 1 else [f"{self.name} {name}" for _, name in z]
+            colors = [PALETTE[(self.number + j) % len(PALETTE)] for j in range(len(z))]
+            yield "z", f"{self.base}/z", [i for i, _ in z], names, colors
 
-        blocks = [("x", traj.x, traj.state_names), ("u", traj.u, traj.input_names)]
-        for group, values, names in blocks:
-            for j, name in enumerate(names):
-                entity = f"{base}/{group}/{_part(name)}"
-                rec.log(entity, rr.SeriesLines(names=[variant], colors=[rgb]), static=True)
-                rec.send_columns(entity, indexes=times(values.shape[0]),
-                                 columns=rr.Scalars.columns(scalars=values[:, j]))
-        if traj.z is not None:
-            z = np.asarray(traj.z, dtype=float).reshape(traj.z.shape[0], -1)
-            names = [variant] if z.shape[1] == 1 else [f"{variant} z{j + 1}" for j in range(z.shape[1])]
-            colors = [palette[(k + j) % len(palette)] for j in range(z.shape[1])]
-            rec.log(f"{base}/z", rr.SeriesLines(names=names, colors=colors), static=True)
-            rec.send_columns(f"{base}/z", indexes=times(z.shape[0]), columns=rr.Scalars.columns(scalars=z))
-    _finish(rec)
+    def start(self, rec: rr.RecordingStream) -> None:
+        self._rec = rec
+        for _, entity, _, names, colors in self.plots():
+            rec.log(entity, rr.SeriesLines(names=names, colors=colors), static=True)
+
+    def samples(self, t_s, rows) -> None:
+        t_s = np.asarray(t_s).reshape(-1)
+        self._t.append(t_s)
+        self._rows.append(np.asarray(rows, dtype=float).reshape(t_s.size, -1))
+
+    def event(self, t_s: float, text: str, level) -> None:
+        if self.discrete:
+            self._rec.set_time("step", sequence=int(t_s))
+        else:
+            self._rec.set_time(TIMELINE, duration=_duration(t_s))
+        self._rec.log(f"{self.base}/events", rr.TextLog(text, level=level))
+
+    def close(self) -> None:
+        if not self._t:
+            return
+        t, rows = np.concatenate(self._t), np.concatenate(self._rows)
+        for _, entity, cols, _, _ in self.plots():
+            values = rows[:, cols]
+            kept = ~np.all(np.isnan(values), axis=1)  # the final state has no input (nor z)
+            if self.discrete:
+                times = [rr.TimeColumn("step", sequence=t[kept].astype(np.int64))]
+            else:
+                times = [rr.TimeColumn(TIMELINE, duration=_duration(t[kept]))]
+            self._rec.send_columns(entity, indexes=times, columns=rr.Scalars.columns(scalars=values[kept]))
+
+
+def trajectory_blueprint(plots: dict[str, list[str]]) -> rrb.Blueprint:
+    """A grid of time series, one per title, each holding the entities of every run."""
+    return rrb.Blueprint(rrb.Grid(*(rrb.TimeSeriesView(name=title, origin="/", contents=paths)
+                                    for title, paths in plots.items())), collapse_panels=True)

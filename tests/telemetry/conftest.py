@@ -203,13 +203,15 @@ class Recording:
         for chunk in reader.stream():
             (self.static if chunk.is_static else self.temporal)[chunk.entity_path].append(chunk.to_record_batch())
         self.recordings = reader.recordings()
-        self.views = []
+        self.views, self.view_contents = [], []  # (kind, origin) of each view; each one's entity queries
         for bp in reader.blueprints():
             for chunk in reader.stream(store=bp):
                 batch = chunk.to_record_batch()
                 if "ViewBlueprint:space_origin" in batch.schema.names:
                     self.views.append((flat(batch, "ViewBlueprint:class_identifier")[0],
                                        flat(batch, "ViewBlueprint:space_origin")[0]))
+                if "ViewContents:query" in batch.schema.names:
+                    self.view_contents.append(batch.column("ViewContents:query").to_pylist()[0])
 
     def column(self, entity: str, name: str, timeline: str = "sim_time") -> tuple[np.ndarray, np.ndarray]:
         """(times, values) of a temporal component, in time order; durations in seconds."""

@@ -1,4 +1,4 @@
-"""RerunSink and log_example, read back headless with rerun.chunk.RrdReader."""
+"""RerunSink, for flights and for a thesis example's runs, read back headless with rerun.chunk.RrdReader."""
 
 from __future__ import annotations
 
@@ -15,9 +15,10 @@ import rerun as rr
 from rerun.error_utils import RerunWarning
 from scipy.spatial.transform import Rotation
 
-from flightfaux.apps.examples.registry import ExampleOutput
+from flightfaux.sim.sink import SinkSet
 from flightfaux.sim.trajectory import Trajectory
-from flightfaux.telemetry.rerun_sink import RerunSink, log_example
+from flightfaux.telemetry import trajectory_runs
+from flightfaux.telemetry.rerun_sink import RerunSink
 
 F32_EPS = float(np.finfo(np.float32).eps)
 EVENTS = [(2.5, "turn entry", "info"), (11.0, "elevator saturated", "warning"), (19.0, "riccati failed", "error")]
@@ -42,6 +43,7 @@ def record(turn, path, block_s: float = 1.0):
         while pending and pending[0][0] <= turn.t_s[min(i + n, len(turn.t_s)) - 1]:
             sink.event(*pending.pop(0))
     sink.close({"completed": True})
+    sink.finish()
 
 
 @pytest.fixture(scope="module")
@@ -136,8 +138,9 @@ def test_runs_in_one_process_do_not_mix(turn, make_turn, tmp_path, read_rrd):
     for i in range(0, 100, 20):  # interleaved
         a.samples(turn.t_s[i:i + 20], turn.rows[i:i + 20])
         b.samples(other.t_s[i:i + 20], other.rows[i:i + 20])
-    a.close({})
-    b.close({})
+    for sink in (a, b):
+        sink.close({})
+        sink.finish()
     ra, rb = read_rrd(tmp_path / "a.rrd"), read_rrd(tmp_path / "b.rrd")
     assert np.array_equal(ra.scalars("/plots/altitude/actual")[1][:, 0], turn.col("h_m")[:100])
     assert np.array_equal(rb.scalars("/plots/altitude/actual")[1][:, 0], other.col("h_m"))
@@ -151,6 +154,7 @@ def test_missing_optional_columns_are_left_out(turn, tmp_path, read_rrd):
     sink.open({**turn.meta, "columns": keep})
     sink.samples(turn.t_s, turn.rows[:, idx])
     sink.close({})
+    sink.finish()
     rec = read_rrd(tmp_path / "part.rrd")
     assert "/plots/wind/north" not in rec.temporal and "/controller/P_in_norm" not in rec.temporal
     assert np.array_equal(rec.scalars("/plots/altitude/actual")[1][:, 0], turn.col("h_m"))
@@ -198,7 +202,7 @@ def test_a_url_with_no_viewer_fails_fast_naming_it(turn, free_port):
     assert time.monotonic() - start < 2.0  # refused at once on loopback; Rerun alone would block 5 s
 
 
-# ---- log_example ---------------------------------------------------------------
+# ---- a thesis example's runs -------------------------------------------------------
 def _discrete_run(steps=30, a=0.9, b=0.5):
     """x_{k+1} = a x_k + b u_k with u_k = -0.2 x_k: a closed-form geometric decay."""
     k = np.arange(steps + 1)
@@ -217,11 +221,12 @@ def _continuous_run(steps=50, dt=0.02):
                       input_names=("u",), z=z)
 
 
-def test_log_example_writes_each_variant(tmp_path, read_rrd):
+def test_an_example_s_runs_make_one_recording(tmp_path, read_rrd):
     runs = {"SDRE": _discrete_run(), "FPRE tracking": _continuous_run()}
-    output = ExampleOutput(variants={name: {} for name in runs}, trajectories=runs)
     path = tmp_path / "example.rrd"
-    log_example(output, str(path), "9.9")
+    sink = RerunSink(str(path))
+    trajectory_runs.send(SinkSet([sink]), runs, recording="example 9.9")  # one run after another
+    sink.finish()
     rec = read_rrd(path)
     for name, traj in runs.items():
         base = f"/variants/{rr.escape_entity_path_part(name)}"
@@ -239,9 +244,8 @@ def test_log_example_writes_each_variant(tmp_path, read_rrd):
     # the discrete run is on the step sequence only
     assert "sim_time" not in rec.temporal["/variants/SDRE/x/x1"][0].schema.names
     assert rec.views and {kind for kind, _ in rec.views} == {"TimeSeries"}
-
-
-def test_log_example_without_runs_is_an_error():
-    with pytest.raises(ValueError, match="9.9"):
-        log_example(ExampleOutput(variants={}), "x.rrd", "9.9")
+    assert len(rec.views) == 4  # one plot each for x1, x2 (m), u and z, with every run in it
+    contents = sorted(rec.view_contents, key=len)
+    assert [len(c) for c in contents] == [1, 2, 2, 2] and contents[0] == [r"variants/FPRE\ tracking/z"]
+    assert len(rec.recordings) == 1
 

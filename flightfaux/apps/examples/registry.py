@@ -2,7 +2,9 @@
 
 An example is a function decorated with :func:`example` that takes no
 arguments and returns an :class:`ExampleOutput`.  The runner writes its
-figures as PNG and its summary as ``summary.json``.
+figures as PNG and its summary as ``summary.json``, and hands each variant's run
+to the sinks asked for (:mod:`flightfaux.telemetry.trajectory_runs`), such as the
+Rerun sink of :mod:`flightfaux.telemetry.registry`.
 """
 
 from __future__ import annotations
@@ -15,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from flightfaux.sim.sink import Sink, SinkSet
 from flightfaux.sim.trajectory import Trajectory
+from flightfaux.telemetry import registry, trajectory_runs
 
 
 @dataclass
@@ -100,16 +104,21 @@ def _jsonable(value):
     return value
 
 
-def run_example(id: str, out_dir: Path | str, rerun: str | None = None) -> dict:
+def run_example(id: str, out_dir: Path | str, rerun: str | None = None, *,
+                sinks: list[Sink] | None = None) -> dict:
     """Run Example ``id``, write its PNG figures and summary.json into ``out_dir``; return the summary.
 
-    ``rerun`` (a .rrd path, "spawn" or a viewer URL) also records every variant's run.
+    ``rerun`` (a .rrd path, "spawn" or a viewer URL) also records every variant's run;
+    ``sinks`` are handed every variant's run as well.  A bad ``rerun`` target, or sinks
+    for an example that makes no runs, is a ValueError.
     """
     examples = available()
     if id not in examples:
         raise KeyError(id)
     ex = examples[id]
     out = Path(out_dir)
+    sinks = [*(sinks or []), *registry.build("example", {"rerun": rerun},
+                                             registry.Context("example", out)).values()]
     out.mkdir(parents=True, exist_ok=True)
     result = ex.run()
     import matplotlib.pyplot as plt
@@ -123,8 +132,12 @@ def run_example(id: str, out_dir: Path | str, rerun: str | None = None) -> dict:
     summary = {"example": ex.id, "title": ex.title, "variants": result.variants,
                "notes": result.notes, "figures": figure_files, **result.extra}
     (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
-    if rerun is not None:
-        from flightfaux.telemetry.rerun_sink import log_example
-
-        log_example(result, rerun, ex.id)
+    if sinks:
+        fan = SinkSet(sinks)
+        try:
+            if not result.trajectories:
+                raise ValueError(f"example {ex.id} produced no trajectories to record")
+            trajectory_runs.send(fan, result.trajectories, result.variants, recording=f"example {ex.id}")
+        finally:
+            fan.finish()
     return summary

@@ -1,0 +1,48 @@
+"""The flight figures as a sink: it keeps the rows it is handed and, when the run
+closes, draws the PNGs of :func:`~flightfaux.telemetry.flight_figures.write_flight_figures`
+(the thesis's Figs. 7.3-7.19) into the run folder.
+
+So a flight draws its figures from what it flew, without reading telemetry.csv back;
+a flight that ended early is drawn up to where it ended.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flightfaux.sim.sink import Sink
+from flightfaux.telemetry.columns import FLIGHT_COLUMNS
+from flightfaux.telemetry.flight_figures import write_flight_figures
+
+
+class FiguresSink(Sink):
+    """Write the flight figures into ``out_dir`` at close; ``files`` names those written.
+
+    ``title`` heads every figure (default: the controller of ``meta``, "SDRE" or "FPRE").
+    """
+
+    def __init__(self, out_dir: Path | str, title: str | None = None):
+        self.out_dir, self.title = Path(out_dir), title
+        self.files: list[str] = []
+        self._rows: list[np.ndarray] = []
+
+    def open(self, meta: dict) -> None:
+        super().open(meta)
+        missing = [c for c in FLIGHT_COLUMNS if c not in self.columns]
+        if missing:
+            raise ValueError(f"FiguresSink: the telemetry lacks {', '.join(missing)}")
+        self._take = [self.columns.index(c) for c in FLIGHT_COLUMNS]  # to the figures' layout
+        self._title = self.title or str(meta.get("controller", "flight")).upper()
+        self._rows = []
+
+    def samples(self, t_s, rows) -> None:
+        self._rows.append(np.asarray(rows, dtype=float).reshape(-1, len(self.columns))[:, self._take])
+
+    def close(self, summary: dict) -> None:
+        rows, self._rows = self._rows, []
+        if not any(len(block) for block in rows):
+            return  # a run that failed at once: nothing to draw
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.files = write_flight_figures(np.concatenate(rows), self.out_dir, self._title)
