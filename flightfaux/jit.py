@@ -67,9 +67,19 @@ if _SourceKeyedLocator not in _CacheImpl._locator_classes:
     _CacheImpl._locator_classes.insert(0, _SourceKeyedLocator)
 
 
-def kernel(fn):
-    """Compile ``fn`` with numba (cached on disk, GIL released, numpy's float semantics)."""
-    return numba.njit(**KERNEL_OPTIONS)(fn)
+def kernel(fn=None, *, inline: bool = False, allocates: bool = True):
+    """Compile ``fn`` with numba (cached on disk, GIL released, numpy's float semantics).
+
+    ``inline=True`` for the small glue of a composed step (reading a state, copying a row):
+    numba then inlines it into its callers, where a call would cost more than its body.
+    ``allocates=False`` for a kernel that creates no array: it is compiled without numba's
+    reference counting, which otherwise costs a call for every array it touches.
+    """
+    options = {**KERNEL_OPTIONS, **({"inline": "always"} if inline else {}),
+               **({} if allocates else {"_nrt": False})}
+    if fn is None:
+        return lambda f: numba.njit(**options)(f)
+    return numba.njit(**options)(fn)
 
 
 def _identity(part) -> str:
@@ -80,11 +90,14 @@ def _identity(part) -> str:
     return repr(part)
 
 
-def compose(definition, *, compiled: bool, **parts):
+def compose(definition, *, compiled: bool, inline: bool = False, key: str = "", **parts):
     """``definition`` with its global names ``parts`` bound; compiled with :func:`kernel` if asked.
 
-    A compiled composition is cached under a name made from its parts, so that two
-    compositions of one definition never share a cache entry.
+    A compiled composition is cached under a name made from its parts (and ``key``), so that
+    two compositions of one definition never share a cache entry; ``inline`` as for
+    :func:`kernel`.  Cached separately, a composition whose arguments are a user's types
+    leaves no trace in another's cache (numba reads every signature of a cache index, and
+    a type whose module another process cannot import would break that process).
     """
     unused = [p for p in parts if p not in definition.__code__.co_names]
     if unused:
@@ -93,11 +106,23 @@ def compose(definition, *, compiled: bool, **parts):
     scope.update(parts)
     fn = types.FunctionType(definition.__code__, scope, definition.__name__,
                             definition.__defaults__, definition.__closure__)
-    key = ";".join(f"{name}={_identity(part)}" for name, part in sorted(parts.items()))
+    key = ";".join([key] + [f"{name}={_identity(part)}" for name, part in sorted(parts.items())])
     fn.__qualname__ = f"{definition.__qualname__}_{hashlib.sha256(key.encode()).hexdigest()[:12]}"
     fn.__doc__ = definition.__doc__
     fn.__module__ = definition.__module__
-    return kernel(fn) if compiled else fn
+    return kernel(fn, inline=inline) if compiled else fn
+
+
+def entry(dispatcher, *args):
+    """``dispatcher`` compiled (or loaded) for the types of ``args``, as a function that takes
+    arguments of exactly those types and skips numba's dispatch on them.
+
+    A flight loop calls its step 120 times a simulated second with the same argument
+    types; typing them on every call costs about half a microsecond.  Where numba's
+    compile API answers otherwise, the dispatcher itself is returned.
+    """
+    compiled = dispatcher.compile(tuple(numba.typeof(a) for a in args))
+    return compiled if callable(compiled) else dispatcher
 
 
 def compiled_here(definition) -> bool:

@@ -3,70 +3,156 @@
 A controller step on the aircraft handles 4x4 to 12x12 matrices, where numpy's
 per-call overhead (1-5 us a call) costs more than the arithmetic.  These
 functions do the same mathematics as the equations they cite in one compiled
-call each (numba, ``cache=True``: compiled once per machine, loaded from disk
-afterwards).  They take and return float64 arrays and do not validate shapes;
-the Python functions of :mod:`flightfaux.riccati` and the policies that call
-them do.  Loops are written out because at these sizes they beat BLAS calls.
+call each (numba, cached on disk).  They take and return float64 arrays and do
+not validate shapes; the Python functions of :mod:`flightfaux.riccati` and the
+policies that call them do.  Loops are written out because at these sizes they
+beat BLAS calls.
+
+Each computation is written once, as a ``*_into`` kernel that writes its results
+and works in arrays it is given; the plain-named function beside it allocates
+those arrays and calls it.  A loop that steps 120 times a second keeps its arrays
+(:class:`Work`) and calls the ``*_into`` kernels, which allocate nothing; both give
+the same numbers to the bit, the arithmetic being the same in the same order.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from flightfaux.jit import kernel
 
 
+class Work(NamedTuple):
+    """Arrays a loop's steps compute in (n states, m inputs, c reference + disturbance
+    columns of the gains); :func:`work` makes them."""
+
+    S: np.ndarray       # n x n, the step's S = B R2^-1 B^T
+    RBt: np.ndarray     # m x n, R2^-1 B^T
+    M: np.ndarray       # n x n, A^T - P S
+    c: np.ndarray       # n, the g-equation's input
+    Dd: np.ndarray      # n, D1 d
+    g: np.ndarray       # n, g of this step
+    u: np.ndarray       # m, the step's input
+    um1: np.ndarray     # m scratch ...
+    um2: np.ndarray
+    nn1: np.ndarray     # n x n scratch ...
+    nn2: np.ndarray
+    nn3: np.ndarray
+    nn4: np.ndarray
+    nn5: np.ndarray
+    nn6: np.ndarray
+    v1: np.ndarray      # n scratch ...
+    v2: np.ndarray
+    v3: np.ndarray
+    v4: np.ndarray
+    col: np.ndarray     # n x 1
+    lyap: np.ndarray    # n(n+1)/2 x n(n+1)/2, a Lyapunov operator
+    lyap_lu: np.ndarray  # its elimination
+    lyap_rhs: np.ndarray  # n(n+1)/2 x 1
+    lyap_sol: np.ndarray
+    gains_rhs: np.ndarray  # n x c, [W, P D1]
+    gains_sol: np.ndarray  # n x c, M^-1 [W, P D1]
+    gains_G: np.ndarray   # m x c
+    PD1: np.ndarray       # n x (c - nr)
+
+
 @kernel
-def matmul(A, B):
+def work(n, m, nr, p):
+    """A :class:`Work` for a loop of n states, m inputs, nr references and p disturbances."""
+    nn = n * (n + 1) // 2
+    z = np.zeros
+    return Work(z((n, n)), z((m, n)), z((n, n)), z(n), z(n), z(n), z(m), z(m), z(m),
+                z((n, n)), z((n, n)), z((n, n)), z((n, n)), z((n, n)), z((n, n)),
+                z(n), z(n), z(n), z(n), z((n, 1)),
+                z((nn, nn)), z((nn, nn)), z((nn, 1)), z((nn, 1)), z((n, nr + p)),
+                z((n, nr + p)), z((m, nr + p)), z((n, p)))
+
+
+# ---- products ---------------------------------------------------------------------------
+
+@kernel(allocates=False)
+def matmul_into(out, A, B):
     # Row i of the product accumulated as sum_p A[i, p] B[p, :]: the inner loop has no
     # carried dependency, so it vectorises (a dot-product loop is latency-bound).
     n, k = A.shape
     m = B.shape[1]
-    out = np.zeros((n, m))
     for i in range(n):
+        for j in range(m):
+            out[i, j] = 0.0
         for p in range(k):
             a = A[i, p]
             for j in range(m):
                 out[i, j] += a * B[p, j]
-    return out
 
 
 @kernel
-def matvec(A, x):
+def matmul(A, B):
+    out = np.empty((A.shape[0], B.shape[1]))
+    matmul_into(out, A, B)
+    return out
+
+
+@kernel(allocates=False)
+def matvec_into(out, A, x):
     n, k = A.shape
-    out = np.zeros(n)
     for i in range(n):
         s = 0.0
         for p in range(k):
             s += A[i, p] * x[p]
         out[i] = s
+
+
+@kernel
+def matvec(A, x):
+    out = np.empty(A.shape[0])
+    matvec_into(out, A, x)
     return out
 
 
-@kernel
+@kernel(allocates=False)
+def copy_into(out, A):
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[i, j] = A[i, j]
+
+
+@kernel(allocates=False)
 def frobenius(A):
     s = 0.0
-    for v in A.ravel():
-        s += v * v
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            s += A[i, j] * A[i, j]
     return math.sqrt(s)
 
 
-@kernel
-def solve(M, R):
-    """(X, ok): X = M^-1 R by Gaussian elimination with partial pivoting (LAPACK's getrf/getrs
-    without blocking, which these sizes do not need); ok is False for a singular M."""
+@kernel(allocates=False)
+def all_finite(X):
+    for v in X.flat:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+# ---- linear equations -------------------------------------------------------------------
+
+@kernel(allocates=False)
+def solve_into(X, U, M, R):
+    """X = M^-1 R by Gaussian elimination with partial pivoting (LAPACK's getrf/getrs without
+    blocking, which these sizes do not need), U holding the elimination of M; returns
+    whether it succeeded (False for a singular M or a result that is not finite)."""
     n = M.shape[0]
-    U = M.copy()
-    X = R.copy()
+    copy_into(U, M)
+    copy_into(X, R)
     for j in range(n):
         p = j
         for i in range(j + 1, n):
             if abs(U[i, j]) > abs(U[p, j]):
                 p = i
         if U[p, j] == 0.0:
-            return X, False
+            return False
         if p != j:
             for c in range(n):
                 U[j, c], U[p, c] = U[p, c], U[j, c]
@@ -85,25 +171,207 @@ def solve(M, R):
             for k in range(j + 1, n):
                 s -= U[j, k] * X[k, c]
             X[j, c] = s / U[j, j]
-    return X, all_finite(X)
+    return all_finite(X)
 
 
 @kernel
-def all_finite(X):
-    for v in X.ravel():
-        if not math.isfinite(v):
-            return False
-    return True
+def solve(M, R):
+    """(X, ok): X = M^-1 R (:func:`solve_into`)."""
+    X = np.empty(R.shape)
+    ok = solve_into(X, np.empty(M.shape), M, R)
+    return X, ok
+
+
+@kernel(allocates=False)
+def _sym_index(i, j, n):
+    if i > j:
+        i, j = j, i
+    return i * n - i * (i - 1) // 2 + (j - i)
+
+
+@kernel(allocates=False)
+def lyapunov_into(X, Acl, Q, L, LU, rhs, sol):
+    """X with Acl^T X + X Acl + Q = 0, symmetric Q, the n(n+1)/2 unknowns of X solved at once;
+    returns False where the operator is singular (eigenvalues lambda_i = -lambda_j).
+
+    Each equation (i <= j) reads sum_k Acl[k, i] X[k, j] + X[i, k] Acl[k, j] = -Q[i, j]
+    (the Kronecker form of (2.16), halved by symmetry).  L, LU (m x m), rhs, sol (m x 1)
+    are its work space.
+    """
+    n = Acl.shape[0]
+    for a in range(L.shape[0]):
+        for b in range(L.shape[1]):
+            L[a, b] = 0.0
+    for i in range(n):
+        for j in range(i, n):
+            e = _sym_index(i, j, n)
+            rhs[e, 0] = -Q[i, j]
+            for k in range(n):
+                L[e, _sym_index(k, j, n)] += Acl[k, i]
+                L[e, _sym_index(i, k, n)] += Acl[k, j]
+    ok = solve_into(sol, LU, L, rhs)
+    for i in range(n):
+        for j in range(i, n):
+            X[i, j] = X[j, i] = sol[_sym_index(i, j, n), 0]
+    return ok
+
+
+@kernel
+def lyapunov(Acl, Q):
+    """(X, ok) of :func:`lyapunov_into`."""
+    n = Acl.shape[0]
+    m = n * (n + 1) // 2
+    X = np.empty((n, n))
+    ok = lyapunov_into(X, Acl, Q, np.empty((m, m)), np.empty((m, m)), np.empty((m, 1)),
+                       np.empty((m, 1)))
+    return X, ok
+
+
+# ---- the algebraic Riccati equation -----------------------------------------------------
+
+@kernel(allocates=False)
+def input_weight_into(S, R2inv_Bt, B, R2inv):
+    """S = B R2^-1 B^T (2.10) and R2^-1 B^T."""
+    n, m = B.shape
+    for i in range(m):
+        for j in range(n):
+            acc = 0.0
+            for p in range(m):
+                acc += R2inv[i, p] * B[j, p]
+            R2inv_Bt[i, j] = acc
+    matmul_into(S, B, R2inv_Bt)
 
 
 @kernel
 def input_weight(B, R2inv):
     """(S, R2^-1 B^T) with S = B R2^-1 B^T, (2.10)."""
-    R2inv_Bt = matmul(R2inv, B.T.copy())
-    return matmul(B, R2inv_Bt), R2inv_Bt
+    n, m = B.shape
+    S, R2inv_Bt = np.empty((n, n)), np.empty((m, n))
+    input_weight_into(S, R2inv_Bt, B, R2inv)
+    return S, R2inv_Bt
+
+
+@kernel(allocates=False)
+def care_relative_residual_into(P, A, S, R1, AtP, PS, PSP, res):
+    """||A^T P + P A - P S P + R1|| / (2||A^T P|| + ||P S P|| + ||R1||), Frobenius norms."""
+    n = P.shape[0]
+    for i in range(n):
+        for j in range(n):
+            AtP[i, j] = 0.0
+        for p in range(n):
+            a = A[p, i]
+            for j in range(n):
+                AtP[i, j] += a * P[p, j]
+    matmul_into(PS, P, S)
+    matmul_into(PSP, PS, P)
+    for i in range(n):
+        for j in range(n):
+            res[i, j] = AtP[i, j] + AtP[j, i] - PSP[i, j] + R1[i, j]
+    scale = 2.0 * frobenius(AtP) + frobenius(PSP) + frobenius(R1)
+    return frobenius(res) / max(scale, 1e-300)
 
 
 @kernel
+def care_relative_residual(P, A, S, R1):
+    n = P.shape[0]
+    return care_relative_residual_into(P, A, S, R1, np.empty((n, n)), np.empty((n, n)),
+                                       np.empty((n, n)), np.empty((n, n)))
+
+
+@kernel(allocates=False)
+def is_positive_definite_into(M, L):
+    """Cholesky into L: True iff the symmetric part of M is positive definite."""
+    n = M.shape[0]
+    for a in range(n):
+        for b in range(n):
+            L[a, b] = 0.0
+    for j in range(n):
+        d = M[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            return False
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, n):
+            s = 0.5 * (M[i, j] + M[j, i])
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    return True
+
+
+@kernel
+def is_positive_definite(M):
+    return is_positive_definite_into(M, np.empty(M.shape))
+
+
+@kernel(allocates=False)
+def care_newton_into(P, A, S, R1, tol, max_iter, SP, Acl, Q, Qs, t1, t2, L, LU, rhs, sol):
+    """Newton-Kleinman iterations for the CARE (2.10) from the guess in P, which they overwrite:
+    (relative residual, ok).
+
+    P_{k+1} solves (A - S P_k)^T P_{k+1} + P_{k+1} (A - S P_k) + R1 + P_k S P_k = 0.
+    From a stabilising guess the iterates converge quadratically to the stabilising
+    solution; ``ok`` also certifies the answer by Lyapunov's theorem: P > 0 and
+    -(Acl^T P + P Acl) > 0 with Acl = A - S P prove Acl Hurwitz.  ``ok`` is False when
+    the residual did not reach ``tol`` in ``max_iter`` steps or the certificate fails
+    (e.g. R1 only semidefinite): the caller then solves from scratch.  SP ... t2 (n x n),
+    L, LU, rhs, sol (of :func:`lyapunov_into`): work space.
+    """
+    n = P.shape[0]
+    res = care_relative_residual_into(P, A, S, R1, t1, t2, Q, Qs)
+    it = 0
+    while res > tol and it < max_iter:
+        matmul_into(SP, S, P)
+        for i in range(n):
+            for j in range(n):
+                Acl[i, j] = A[i, j] - SP[i, j]
+        matmul_into(Q, P, SP)
+        for i in range(n):
+            for j in range(n):
+                Q[i, j] = R1[i, j] + Q[i, j]
+        for i in range(n):
+            for j in range(n):
+                Qs[i, j] = 0.5 * (Q[i, j] + Q[j, i])
+        if not lyapunov_into(P, Acl, Qs, L, LU, rhs, sol):
+            return np.inf, False
+        res = care_relative_residual_into(P, A, S, R1, t1, t2, Q, Qs)
+        it += 1
+    if res > tol:
+        return res, False
+    matmul_into(SP, S, P)
+    for i in range(n):
+        for j in range(n):
+            Acl[i, j] = A[i, j] - SP[i, j]
+    for i in range(n):  # AtP = Acl^T P
+        for j in range(n):
+            t1[i, j] = 0.0
+        for p in range(n):
+            a = Acl[p, i]
+            for j in range(n):
+                t1[i, j] += a * P[p, j]
+    for i in range(n):
+        for j in range(n):
+            Q[i, j] = -(t1[i, j] + t1[j, i])
+    return res, is_positive_definite_into(P, t2) and is_positive_definite_into(Q, t2)
+
+
+@kernel
+def care_newton(A, S, R1, P, tol, max_iter):
+    """(P, relative residual, ok) of :func:`care_newton_into` from the guess P (not changed)."""
+    n = P.shape[0]
+    m = n * (n + 1) // 2
+    out = P.copy()
+    e = np.empty
+    res, ok = care_newton_into(out, A, S, R1, tol, max_iter, e((n, n)), e((n, n)), e((n, n)),
+                               e((n, n)), e((n, n)), e((n, n)), e((m, m)), e((m, m)), e((m, 1)),
+                               e((m, 1)))
+    return out, res, ok
+
+
+# ---- the forward Riccati equation -------------------------------------------------------
+
+@kernel(allocates=False)
 def _riccati_rhs_into(out, P, A, S, R1, PS):
     """out = A^T P + P A - P S P + R1 for symmetric P, S (``PS`` is work space).
 
@@ -133,102 +401,10 @@ def riccati_rhs(P, A, S, R1):
     return out
 
 
-@kernel
-def care_relative_residual(P, A, S, R1):
-    """||A^T P + P A - P S P + R1|| / (2||A^T P|| + ||P S P|| + ||R1||), Frobenius norms."""
-    AtP = matmul(A.T.copy(), P)
-    PSP = matmul(matmul(P, S), P)
-    res = AtP + AtP.T - PSP + R1
-    scale = 2.0 * frobenius(AtP) + frobenius(PSP) + frobenius(R1)
-    return frobenius(res) / max(scale, 1e-300)
-
-
-@kernel
-def is_positive_definite(M):
-    """Cholesky without storing the factor: True iff the symmetric part of M is positive definite."""
-    n = M.shape[0]
-    L = np.zeros((n, n))
-    for j in range(n):
-        d = M[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        if not d > 0.0:
-            return False
-        L[j, j] = math.sqrt(d)
-        for i in range(j + 1, n):
-            s = 0.5 * (M[i, j] + M[j, i])
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / L[j, j]
-    return True
-
-
-@kernel
-def _sym_index(i, j, n):
-    if i > j:
-        i, j = j, i
-    return i * n - i * (i - 1) // 2 + (j - i)
-
-
-@kernel
-def lyapunov(Acl, Q):
-    """(X, ok): X with Acl^T X + X Acl + Q = 0, symmetric Q, the n(n+1)/2 unknowns of X solved
-    at once; ok is False where the operator is singular (eigenvalues lambda_i = -lambda_j).
-
-    Each equation (i <= j) reads sum_k Acl[k, i] X[k, j] + X[i, k] Acl[k, j] = -Q[i, j]
-    (the Kronecker form of (2.16), halved by symmetry).
-    """
-    n = Acl.shape[0]
-    m = n * (n + 1) // 2
-    L = np.zeros((m, m))
-    rhs = np.empty(m)
-    for i in range(n):
-        for j in range(i, n):
-            e = _sym_index(i, j, n)
-            rhs[e] = -Q[i, j]
-            for k in range(n):
-                L[e, _sym_index(k, j, n)] += Acl[k, i]
-                L[e, _sym_index(i, k, n)] += Acl[k, j]
-    v, ok = solve(L, rhs.reshape(m, 1))
-    X = np.empty((n, n))
-    for i in range(n):
-        for j in range(i, n):
-            X[i, j] = X[j, i] = v[_sym_index(i, j, n), 0]
-    return X, ok
-
-
-@kernel
-def care_newton(A, S, R1, P, tol, max_iter):
-    """Newton-Kleinman iterations for the CARE (2.10) from a guess P: (P, relative residual, ok).
-
-    P_{k+1} solves (A - S P_k)^T P_{k+1} + P_{k+1} (A - S P_k) + R1 + P_k S P_k = 0.
-    From a stabilising guess the iterates converge quadratically to the stabilising
-    solution; ``ok`` also certifies the answer by Lyapunov's theorem: P > 0 and
-    -(Acl^T P + P Acl) > 0 with Acl = A - S P prove Acl Hurwitz.  ``ok`` is False when
-    the residual did not reach ``tol`` in ``max_iter`` steps or the certificate fails
-    (e.g. R1 only semidefinite): the caller then solves from scratch.
-    """
-    res = care_relative_residual(P, A, S, R1)
-    it = 0
-    while res > tol and it < max_iter:
-        SP = matmul(S, P)
-        Acl = A - SP
-        Q = R1 + matmul(P, SP)
-        P, solved = lyapunov(Acl, 0.5 * (Q + Q.T))
-        if not solved:
-            return P, np.inf, False
-        res = care_relative_residual(P, A, S, R1)
-        it += 1
-    if res > tol:
-        return P, res, False
-    Acl = A - matmul(S, P)
-    AtP = matmul(Acl.T.copy(), P)
-    return P, res, is_positive_definite(P) and is_positive_definite(-(AtP + AtP.T))
-
-
-@kernel
-def spectral_radius_bound(M):
-    """An upper bound on max|eig(M)|: ||M^8||_F^(1/8) (Gelfand), scaled against overflow.
+@kernel(allocates=False)
+def spectral_radius_bound_into(M, X, X2):
+    """An upper bound on max|eig(M)|: ||M^8||_F^(1/8) (Gelfand), scaled against overflow
+    (X, X2: work space).
 
     Close to the spectral radius where a norm is not: for the modal block
     [[0, 1], [-w^2, 0]] ||M|| is w^2 but M^8 = w^8 I gives 2^(1/16) w (the Frobenius
@@ -237,39 +413,57 @@ def spectral_radius_bound(M):
     s = frobenius(M)
     if not s > 0.0 or not math.isfinite(s):
         return s
-    X = M / s
-    for _ in range(3):
-        X = matmul(X, X)
-    return s * frobenius(X) ** 0.125
+    n = M.shape[0]
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = M[i, j] / s
+    matmul_into(X2, X, X)
+    matmul_into(X, X2, X2)
+    matmul_into(X2, X, X)
+    return s * frobenius(X2) ** 0.125
 
 
 @kernel
-def rk4_substeps(M, dt, stable_step):
+def spectral_radius_bound(M):
+    return spectral_radius_bound_into(M, np.empty(M.shape), np.empty(M.shape))
+
+
+@kernel(allocates=False)
+def rk4_substeps_into(M, dt, stable_step, X, X2):
     """Substeps of dt for RK4 on the forward Riccati equation, M = A - S P or its transpose.
 
     The equation's linearisation has the eigenvalues lambda_i + lambda_j of A - S P, so dt
     is split until 2 rho(M) h <= ``stable_step`` (a bound of RK4's stability region); the
-    bound of :func:`spectral_radius_bound` is the same for M and M^T.
+    bound of :func:`spectral_radius_bound_into` is the same for M and M^T.
     """
-    rate = 2.0 * spectral_radius_bound(M)
+    # ||M||_F bounds the Gelfand bound from above: where it already allows one step (with a
+    # margin for rounding), the bound's three products are not needed.
+    if 2.0 * frobenius(M) * dt <= stable_step * (1.0 - 1e-12):
+        return 1
+    rate = 2.0 * spectral_radius_bound_into(M, X, X2)
     if not math.isfinite(rate):
         return 1
     return max(1, int(math.ceil(rate * dt / stable_step)))
 
 
 @kernel
-def riccati_rk4(P, A, S, R1, dt, n_sub):
-    """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen.
+def rk4_substeps(M, dt, stable_step):
+    return rk4_substeps_into(M, dt, stable_step, np.empty(M.shape), np.empty(M.shape))
+
+
+@kernel(allocates=False)
+def riccati_rk4_into(P, A, S, R1, dt, n_sub, Y, PS, k, acc):
+    """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen, on
+    P in place (Y, PS, k, acc: work space).
 
     P and S are symmetric (the stages are kept so: P is symmetrised on entry).
     """
     n = P.shape[0]
     h = dt / n_sub
-    P = 0.5 * (P + P.T)
-    Y = np.empty((n, n))
-    PS = np.empty((n, n))
-    k = np.empty((n, n))
-    acc = np.empty((n, n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            P[i, j] = P[j, i] = 0.5 * (P[i, j] + P[j, i])
+        P[i, i] = 0.5 * (P[i, i] + P[i, i])
     for _ in range(n_sub):
         _riccati_rhs_into(k, P, A, S, R1, PS)                       # k1
         for i in range(n):
@@ -290,7 +484,16 @@ def riccati_rk4(P, A, S, R1, dt, n_sub):
         for i in range(n):
             for j in range(n):
                 P[i, j] += h / 6.0 * (acc[i, j] + k[i, j])
-    return P
+
+
+@kernel
+def riccati_rk4(P, A, S, R1, dt, n_sub):
+    """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen
+    (:func:`riccati_rk4_into` on a copy of P)."""
+    out = P.copy()
+    riccati_rk4_into(out, A, S, R1, dt, n_sub, np.empty(P.shape), np.empty(P.shape),
+                     np.empty(P.shape), np.empty(P.shape))
+    return out
 
 
 @kernel
@@ -300,34 +503,104 @@ def fpre_rk4(P, A, S, R1, dt, stable_step):
     return riccati_rk4(P, A, S, R1, dt, rk4_substeps(A - matmul(S, P), dt, stable_step))
 
 
+@kernel(allocates=False)
+def _affine_into(out, M, y, c):
+    """out = M y + c."""
+    for i in range(M.shape[0]):
+        s = 0.0
+        for p in range(M.shape[1]):
+            s += M[i, p] * y[p]
+        out[i] = s + c[i]
+
+
+@kernel(allocates=False)
+def rk4_linear_into(out, M, c, x, dt, k1, k2, k3, k4):
+    """One RK4 step of xdot = M x + c with M, c frozen over dt, into out (not x)."""
+    n = x.size
+    _affine_into(k1, M, x, c)
+    for i in range(n):
+        out[i] = x[i] + 0.5 * dt * k1[i]
+    _affine_into(k2, M, out, c)
+    for i in range(n):
+        out[i] = x[i] + 0.5 * dt * k2[i]
+    _affine_into(k3, M, out, c)
+    for i in range(n):
+        out[i] = x[i] + dt * k3[i]
+    _affine_into(k4, M, out, c)
+    for i in range(n):
+        out[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
 @kernel
 def rk4_linear(M, c, x, dt):
     """One RK4 step of xdot = M x + c with M, c frozen over dt."""
-    k1 = matvec(M, x) + c
-    k2 = matvec(M, x + 0.5 * dt * k1) + c
-    k3 = matvec(M, x + 0.5 * dt * k2) + c
-    k4 = matvec(M, x + dt * k3) + c
-    return x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    n = x.size
+    out = np.empty(n)
+    rk4_linear_into(out, M, c, x, dt, np.empty(n), np.empty(n), np.empty(n), np.empty(n))
+    return out
 
 
-@kernel
-def tracking_terms(A, B, D1, P, R2inv, W, r, d):
-    """(K, R2^-1 B^T, S, M, c) of the tracking laws: K = -R2^-1 B^T P (5.59), S = B R2^-1 B^T,
-    M = A^T - P S and c = W r - P D1 d, the g-equation's matrix and input (4.27), (6.11)."""
-    S, R2inv_Bt = input_weight(B, R2inv)
-    K = -matmul(R2inv_Bt, P)
-    M = A.T - matmul(P, S)
-    c = matvec(W, r) - matvec(P, matvec(D1, d))
-    return K, R2inv_Bt, S, M, c
+# ---- the tracking laws' terms -----------------------------------------------------------
+
+@kernel(allocates=False)
+def tracking_terms_into(K, S, R2inv_Bt, M, Dd, c, A, B, D1, P, R2inv, W, r, d):
+    """K = -R2^-1 B^T P (5.59), S = B R2^-1 B^T and R2^-1 B^T, M = A^T - P S and
+    c = W r - P D1 d, the g-equation's matrix and input (4.27), (6.11); Dd: work space."""
+    input_weight_into(S, R2inv_Bt, B, R2inv)
+    n, m = B.shape
+    matmul_into(K, R2inv_Bt, P)
+    for i in range(m):
+        for j in range(n):
+            K[i, j] = -K[i, j]
+    matmul_into(M, P, S)
+    for i in range(n):
+        for j in range(n):
+            M[i, j] = A[j, i] - M[i, j]
+    matvec_into(Dd, D1, d)
+    for i in range(n):
+        s, t = 0.0, 0.0
+        for p in range(W.shape[1]):
+            s += W[i, p] * r[p]
+        for p in range(n):
+            t += P[i, p] * Dd[p]
+        c[i] = s - t
+
+
+@kernel(allocates=False)
+def sdre_gains_into(K, Kr, Kd, A, S, R2inv_Bt, D1, P, W, M, U, PD1, rhs, sol, G):
+    """K, Kr, Kd of (5.59)-(5.61): K = -R2^-1 B^T P, Kr = -R2^-1 B^T M^-1 W,
+    Kd = R2^-1 B^T M^-1 P D1 with M = A^T - P S (S and R2^-1 B^T from :func:`input_weight`);
+    M, U (n x n), PD1 (n x p), rhs, sol (n x (nr + p)), G (m x (nr + p)): work space."""
+    n, nw, m = A.shape[0], W.shape[1], K.shape[0]
+    matmul_into(M, P, S)
+    for i in range(n):
+        for j in range(n):
+            M[i, j] = A[j, i] - M[i, j]
+    # M^-1 [W, P D1] in one factorisation; a singular M gives non-finite gains.
+    matmul_into(PD1, P, D1)
+    for i in range(n):
+        for j in range(nw):
+            rhs[i, j] = W[i, j]
+        for j in range(PD1.shape[1]):
+            rhs[i, nw + j] = PD1[i, j]
+    solve_into(sol, U, M, rhs)
+    matmul_into(G, R2inv_Bt, sol)
+    matmul_into(K, R2inv_Bt, P)
+    for i in range(m):
+        for j in range(n):
+            K[i, j] = -K[i, j]
+        for j in range(nw):
+            Kr[i, j] = -G[i, j]
+        for j in range(Kd.shape[1]):
+            Kd[i, j] = G[i, nw + j]
 
 
 @kernel
 def sdre_gains(A, S, R2inv_Bt, D1, P, W):
-    """(K, Kr, Kd) of (5.59)-(5.61): K = -R2^-1 B^T P, Kr = -R2^-1 B^T M^-1 W,
-    Kd = R2^-1 B^T M^-1 P D1 with M = A^T - P S (S and R2^-1 B^T from :func:`input_weight`)."""
-    M = A.T - matmul(P, S)
-    # M^-1 [W, P D1] in one factorisation.
-    Y, _ = solve(M, np.hstack((W, matmul(P, D1))))  # a singular M gives non-finite gains
-    G = matmul(R2inv_Bt, Y)
-    nw = W.shape[1]
-    return -matmul(R2inv_Bt, P), -G[:, :nw].copy(), G[:, nw:].copy()
+    """(K, Kr, Kd) of :func:`sdre_gains_into`."""
+    n, m, nw, p = A.shape[0], R2inv_Bt.shape[0], W.shape[1], D1.shape[1]
+    K, Kr, Kd = np.empty((m, n)), np.empty((m, nw)), np.empty((m, p))
+    c = nw + p
+    sdre_gains_into(K, Kr, Kd, A, S, R2inv_Bt, D1, P, W, np.empty((n, n)), np.empty((n, n)),
+                    np.empty((n, p)), np.empty((n, c)), np.empty((n, c)), np.empty((m, c)))
+    return K, Kr, Kd

@@ -27,7 +27,13 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
     """Fly ``scenario``; write telemetry.csv and summary.json to ``out_dir`` (if given); return the
     summary.  ``sinks`` see the flight too; ``compiled=False`` runs each step from Python (the
     plain path the compiled one is held against)."""
-    setup = build(scenario, weights=weights, compiled=compiled)
+    return fly_setup(build(scenario, weights=weights, compiled=compiled), out_dir, sinks=sinks)
+
+
+def fly_setup(setup: FlightSetup, out_dir: Path | str | None = None, *,
+              sinks: list[Sink] | None = None) -> dict:
+    """Fly a built flight (:func:`flightfaux.scenarios.build.build`, whose parts a caller may
+    change first) as :func:`fly` does."""
     files: list[Sink] = ([CsvSink(Path(out_dir) / "telemetry.csv"),
                           SummarySink(Path(out_dir) / "summary.json")] if out_dir else [])
     summary: dict = {}
@@ -36,9 +42,13 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
         summary.update(flight_summary(setup, result))
         return summary
 
-    run(setup.plant, setup.policy, setup.reference, setup.recorder, steps=setup.steps,
-        sinks=SinkSet(files + list(sinks or [])), meta=setup.meta, monitor=setup.monitor,
-        every=setup.every, summarise=summarise, compiled=compiled)
+    fan = SinkSet(files + list(sinks or []))
+    try:
+        run(setup.plant, setup.policy, setup.reference, setup.recorder, steps=setup.steps,
+            sinks=fan, meta=setup.meta, monitor=setup.monitor, every=setup.every,
+            summarise=summarise)
+    finally:
+        fan.finish()
     return summary
 
 

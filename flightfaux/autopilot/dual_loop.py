@@ -88,7 +88,7 @@ THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2,
 
 # ---- the two loop models ------------------------------------------------------------------
 
-@kernel
+@kernel(inline=True)
 def outer_matrices(x, w, consts):
     """A_out of (7.28) with the measured u = w[0] as u sin(theta)/theta in its (h, theta)
     entry; B_out[:, 1:] of (7.30), the columns of the outer inputs [v w p q r]; D1 = B
@@ -100,7 +100,7 @@ def outer_matrices(x, w, consts):
     return A, B, B
 
 
-@kernel
+@kernel(inline=True)
 def inner_matrices(x, w, consts):
     """A_in, B_in of (7.18)-(7.23) (:func:`sdc.inner_sdc` on the constants), and
     D1 = [I6, B_in]: the gravity terms and the trim inputs u_ref enter as disturbances."""
@@ -168,14 +168,14 @@ class LinkState(NamedTuple):
     hi: np.ndarray
 
 
-@kernel
+@kernel(inline=True)
 def outer_inputs(link, y, r):
     """The outer loop's (x, r, d, w): the attitude and altitude, their commands, the steady
     turn's [v w p q r] as the disturbance, and the measured u it is scheduled on."""
     return y[_PHI:_H + 1].copy(), r[:OUTER_FF].copy(), r[OUTER_FF:INNER_FF].copy(), y[_U:_U + 1].copy()
 
 
-@kernel
+@kernel(inline=True)
 def inner_inputs(link, y, r, du_outer):
     """The inner loop's (x, r, d, w): r_in = [V_cmd cos(alpha) cos(beta), the outer loop's
     v w p q r] and d_in = [gravity (7.25); u_ref]."""
@@ -188,7 +188,7 @@ def inner_inputs(link, y, r, du_outer):
     return y[_U:_R + 1].copy(), r_in, d_in, np.zeros(0)
 
 
-@kernel
+@kernel(inline=True)
 def output(link, y, r, du_inner):
     """[da de dr thrust_n] = the steady turn's inputs + the inner loop's deviation."""
     return r[INNER_FF:AIRSPEED] + du_inner

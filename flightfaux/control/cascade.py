@@ -59,7 +59,8 @@ class Link(NamedTuple):
 def loop_step(s, k, t, x, r, d, w):
     """A Tracking step on a model's compiled matrices (bound: MATRICES)."""
     A, B, D1 = MATRICES(x, w, s.consts)  # noqa: F821 - bound by compose
-    return law_step(s.law, A, B, D1, x, r, d, k)
+    status = law_step(s.law, A, B, D1, x, r, d, k)
+    return s.law.work.u, status
 
 
 def cascade_step(c, k, t, y, r, d):
@@ -79,14 +80,18 @@ def cascade_step(c, k, t, y, r, d):
     return u, OK
 
 
-@kernel
+@kernel(inline=True)
 def clipped(u, lo, hi):
     """(u within [lo, hi], whether any input was at a limit)."""
-    out = np.minimum(np.maximum(u, lo), hi)
-    return out, bool(np.any(out != u))
+    out = np.empty(u.size)
+    saturated = False
+    for i in range(u.size):
+        out[i] = np.minimum(np.maximum(u[i], lo[i]), hi[i])  # NaN stays NaN
+        saturated |= out[i] != u[i]
+    return out, saturated
 
 
-@kernel
+@kernel(inline=True)
 def report(diag, outer, inner, r_in, saturated):
     """The diagnostics a cascade step leaves: r_in, ||P||_F and ||K||_F (inner, outer), failures."""
     n = r_in.size
@@ -135,10 +140,12 @@ class Cascade(Policy):
                 raise ValueError(f"a compiled cascade needs compiled matrices for {loop.model.name}")
         if compiled:
             self._step = compose(
-                cascade_step, compiled=True, OUTER_INPUTS=link.outer_inputs,
-                OUTER=compose(loop_step, compiled=True, MATRICES=outer.model.kernel[0]),
+                cascade_step, compiled=True, inline=True, OUTER_INPUTS=link.outer_inputs,
+                OUTER=compose(loop_step, compiled=True, inline=True,
+                              MATRICES=outer.model.kernel[0]),
                 INNER_INPUTS=link.inner_inputs,
-                INNER=compose(loop_step, compiled=True, MATRICES=inner.model.kernel[0]),
+                INNER=compose(loop_step, compiled=True, inline=True,
+                              MATRICES=inner.model.kernel[0]),
                 COMMIT=_commit, OUTPUT=link.output, REPORT=report)
         else:
             self._step = compose(
@@ -195,6 +202,6 @@ class Cascade(Policy):
         return int(self.outer.state.flags[tracking.FAILURES] + self.inner.state.flags[tracking.FAILURES])
 
 
-@kernel
+@kernel(inline=True)
 def _commit(loop):
     law_commit(loop.law)

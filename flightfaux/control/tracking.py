@@ -71,6 +71,7 @@ class LoopState(NamedTuple):
     staged_Kr: np.ndarray
     staged_Kd: np.ndarray
     flags: np.ndarray      # int64, indexed by LAW, EVERY, ...
+    work: kernels.Work     # what a step computes in
     dt: float
     newton_tol: float
     newton_max_iter: int
@@ -87,62 +88,96 @@ def new_loop_state(law: str, n: int, m: int, nr: int, p: int, W, V, R2inv, *, dt
     flags[LAW], flags[EVERY] = LAWS[law], update_every
     return LoopState(z(n, n), z(n), z(m, n), z(m, nr), z(m, p), np.array(W, dtype=float),
                      np.array(V, dtype=float), np.array(R2inv, dtype=float), z(n, n), z(n, m),
-                     z(n, n), z(n), z(m, n), z(m, nr), z(m, p), flags, float(dt),
-                     riccati.NEWTON_TOL, riccati.NEWTON_MAX_ITER, riccati.RK4_STABLE_STEP)
+                     z(n, n), z(n), z(m, n), z(m, nr), z(m, p), flags,
+                     kernels.work(n, m, nr, p), float(dt), riccati.NEWTON_TOL,
+                     riccati.NEWTON_MAX_ITER, riccati.RK4_STABLE_STEP)
 
 
-@kernel
+@kernel(allocates=False)
 def law_step(s, A, B, D1, x, r, d, k):
-    """u of step k by the loop's law, (5.58)-(5.61) or (6.8)-(6.11): (u, status).
+    """u of step k by the loop's law, (5.58)-(5.61) or (6.8)-(6.11), into ``s.work.u``; the status.
 
-    SDRE solves the CARE (2.10) by Newton from the last P (``kernels.care_newton``), or takes
-    the P that Python gave; between gain updates it applies the held gains.  FPRE applies
-    P, g of this step and stages them RK4-integrated over dt with A, B frozen.  Nothing of
-    the loop changes until :func:`law_commit`; a status other than OK leaves it as it was.
+    SDRE solves the CARE (2.10) by Newton from the last P (``kernels.care_newton_into``), or
+    takes the P that Python gave; between gain updates it applies the held gains.  FPRE
+    applies P, g of this step and stages them RK4-integrated over dt with A, B frozen.
+    Nothing of the loop changes until :func:`law_commit`; a status other than OK leaves it
+    as it was.  The arrays computed in are the loop's own (``s.work``): a step allocates
+    nothing (and so returns no array).
     """
-    f = s.flags
-    s.A[:, :] = A
-    s.B[:, :] = B
+    f, w = s.flags, s.work
+    kernels.copy_into(s.A, A)
+    kernels.copy_into(s.B, B)
     f[STAGED] = 0
+    u = w.u
     if f[HAS_P] == 0:
-        return np.zeros(B.shape[1]), NEED_P
+        _zero(u)
+        return NEED_P
     if f[LAW] == SDRE:
         if f[HAS_GAINS] == 1 and k % f[EVERY] != 0:
-            return (kernels.matvec(s.K, x) + kernels.matvec(s.Kr, r)
-                    + kernels.matvec(s.Kd, d)), OK
-        S, R2inv_Bt = kernels.input_weight(B, s.R2inv)
-        if f[P_GIVEN] != 0:
-            P = s.P.copy()
-        else:
-            P, _, ok = kernels.care_newton(A, S, s.V, s.P, s.newton_tol, s.newton_max_iter)
+            _gains_times(u, s.K, s.Kr, s.Kd, x, r, d, w.um1, w.um2)
+            return OK
+        kernels.input_weight_into(w.S, w.RBt, B, s.R2inv)
+        P = s.staged_P
+        kernels.copy_into(P, s.P)
+        if f[P_GIVEN] == 0:
+            _, ok = kernels.care_newton_into(P, A, w.S, s.V, s.newton_tol, s.newton_max_iter,
+                                             w.nn1, w.nn2, w.nn3, w.nn4, w.nn5, w.nn6, w.lyap,
+                                             w.lyap_lu, w.lyap_rhs, w.lyap_sol)
             if not ok:
-                return np.zeros(B.shape[1]), NEED_P
-        K, Kr, Kd = kernels.sdre_gains(A, S, R2inv_Bt, D1, P, s.W)
-        s.staged_P[:, :] = P
-        s.staged_K[:, :] = K
-        s.staged_Kr[:, :] = Kr
-        s.staged_Kd[:, :] = Kd
+                _zero(u)
+                return NEED_P
+        kernels.sdre_gains_into(s.staged_K, s.staged_Kr, s.staged_Kd, A, w.S, w.RBt, D1, P,
+                                s.W, w.M, w.nn1, w.PD1, w.gains_rhs, w.gains_sol, w.gains_G)
         f[STAGED] = 1
-        return kernels.matvec(K, x) + kernels.matvec(Kr, r) + kernels.matvec(Kd, d), OK
-    K, R2inv_Bt, S, M, c = kernels.tracking_terms(A, B, D1, s.P, s.R2inv, s.W, r, d)
-    g = s.g if f[HAS_G] == 1 else -kernels.solve(M, c.reshape(-1, 1))[0][:, 0]
-    u = kernels.matvec(K, x) + kernels.matvec(R2inv_Bt, g)
+        _gains_times(u, s.staged_K, s.staged_Kr, s.staged_Kd, x, r, d, w.um1, w.um2)
+        return OK
+    K = s.staged_K
+    kernels.tracking_terms_into(K, w.S, w.RBt, w.M, w.Dd, w.c, A, B, D1, s.P, s.R2inv, s.W, r, d)
+    g = w.g
+    if f[HAS_G] == 1:
+        for i in range(g.size):
+            g[i] = s.g[i]
+    else:  # the g-equation's steady state at the first point (7.58)-(7.59)
+        for i in range(g.size):
+            w.col[i, 0] = w.c[i]
+        kernels.solve_into(w.col, w.nn1, w.M, w.col)
+        for i in range(g.size):
+            g[i] = -w.col[i, 0]
+    kernels.matvec_into(w.um1, K, x)
+    kernels.matvec_into(u, w.RBt, g)
+    for i in range(u.size):
+        u[i] = w.um1[i] + u[i]
     # M = (A - S P)^T sizes the RK4 substeps: the product is not formed twice.
-    P_next = kernels.riccati_rk4(s.P, A, S, s.V, s.dt,
-                                 kernels.rk4_substeps(M, s.dt, s.rk4_stable_step))
-    g_next = kernels.rk4_linear(M, c, g, s.dt)
+    n_sub = kernels.rk4_substeps_into(w.M, s.dt, s.rk4_stable_step, w.nn1, w.nn2)
+    P_next = s.staged_P
+    kernels.copy_into(P_next, s.P)
+    kernels.riccati_rk4_into(P_next, A, w.S, s.V, s.dt, n_sub, w.nn1, w.nn2, w.nn3, w.nn4)
+    kernels.rk4_linear_into(s.staged_g, w.M, w.c, g, s.dt, w.v1, w.v2, w.v3, w.v4)
     if not kernels.all_finite(P_next):
-        return u, P_ESCAPED
-    if not kernels.all_finite(g_next):
-        return u, G_ESCAPED
-    s.staged_P[:, :] = P_next
-    s.staged_g[:] = g_next
-    s.staged_K[:, :] = K
+        return P_ESCAPED
+    if not kernels.all_finite(s.staged_g):
+        return G_ESCAPED
     f[STAGED] = 1
-    return u, OK
+    return OK
 
 
-@kernel
+@kernel(allocates=False)
+def _zero(u):
+    for i in range(u.size):
+        u[i] = 0.0
+
+
+@kernel(allocates=False)
+def _gains_times(u, K, Kr, Kd, x, r, d, Kx, Krr):
+    """u = K x + Kr r + Kd d (5.58), summed in that order (Kx, Krr: work space)."""
+    kernels.matvec_into(Kx, K, x)
+    kernels.matvec_into(Krr, Kr, r)
+    kernels.matvec_into(u, Kd, d)
+    for i in range(u.size):
+        u[i] = Kx[i] + Krr[i] + u[i]
+
+
+@kernel(inline=True)
 def law_commit(s):
     """Make what the last :func:`law_step` staged the loop's state (held gains stage nothing)."""
     f = s.flags
@@ -218,13 +253,13 @@ class Tracking(Policy):
         d = np.zeros(m.p) if obs.d is None else _f64(obs.d)
         A, B, D1 = (_f64(M) for M in m.matrices(x, t, obs.w))
         while True:
-            u, status = law_step(self.state, A, B, D1, x, r, d, obs.k)
+            status = law_step(self.state, A, B, D1, x, r, d, obs.k)
             if status != NEED_P:
                 break
             self.resolve(t)
         self.check(status, t)
         law_commit(self.state)
-        return u
+        return self.state.work.u.copy()  # the loop's work array, which the next step overwrites
 
     def resolve(self, t: float) -> None:
         """Solve the CARE at the last step's A, B from scratch and give the loop that P (or keep

@@ -146,7 +146,7 @@ class AircraftState(NamedTuple):
     departure_bank_rad: float
 
 
-@kernel
+@kernel(inline=True)
 def remainder(x, y):
     """IEEE remainder, as math.remainder: x - n y, n the integer nearest x / y (exact)."""
     r = np.fmod(x, y)
@@ -155,7 +155,7 @@ def remainder(x, y):
     return r
 
 
-@kernel
+@kernel(inline=True)
 def observe(s):
     """The state vector from the properties read: SI units, psi continuous, north and east."""
     y = s.y
@@ -166,10 +166,10 @@ def observe(s):
     # JSBSim's psi lives in [0, 2 pi); a heading controller needs it continuous.
     s.psi[0] += remainder(y[_PSI] - s.psi[0], _TWO_PI)
     y[_PSI] = s.psi[0]
-    return y.copy()
+    return y  # the state's own array: the next observation overwrites it, not this step
 
 
-@kernel
+@kernel(inline=True)
 def check(s, y):
     """0, or why the flight cannot go on: not finite, crashed, departed (bank), stalled."""
     for v in y:
@@ -184,11 +184,13 @@ def check(s, y):
     return OK
 
 
-@kernel
+@kernel(inline=True)
 def apply(s, u, d):
     """The input within the limits, and JSBSim's normalised commands for it."""
-    applied = np.minimum(np.maximum(u, s.lo), s.hi)
-    s.command[:] = applied * s.command_scale
+    applied = np.empty(u.size)
+    for i in range(u.size):
+        applied[i] = np.minimum(np.maximum(u[i], s.lo[i]), s.hi[i])  # NaN stays NaN
+        s.command[i] = applied[i] * s.command_scale[i]
     return applied, OK
 
 
@@ -331,7 +333,7 @@ class JSBSimAircraft(Plant):
         half turn (every step, in a flight loop).
         """
         self.pull()
-        y = observe(self.state)
+        y = observe(self.state).copy()  # this observation's own: the next one reuses the array
         return Observed(y, y)
 
     def check(self, y: Observed) -> int:
@@ -374,10 +376,12 @@ class JSBSimAircraft(Plant):
 
     def run_block(self, step, parts, k0: int, k1: int) -> tuple[int, int]:
         """:meth:`Plant.run_block` with the I/O written out: this is the flight's inner loop."""
-        getters, setters, run, raw = self._getters, self._setters, self._fdm.run, self.state.raw
+        getters, setters, run = self._getters, self._setters, self._fdm.run
+        raw = memoryview(self.state.raw)  # item by item, faster than raw[:] = [...]
         command, dt = self.state.command, self.dt_s
         for k in range(k0, k1):
-            raw[:] = [get() for get in getters]
+            for i, get in enumerate(getters):
+                raw[i] = get()
             status = step(k, k * dt, parts)
             if status:
                 return k, status

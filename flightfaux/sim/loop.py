@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from flightfaux.control.policy import Observation
-from flightfaux.jit import compose
+from flightfaux.jit import compose, entry
 from flightfaux.plants.base import OK, POINTS_LEFT, Plant
 from flightfaux.riccati import RiccatiError
 from flightfaux.sim import signals
@@ -104,7 +104,8 @@ def compiled_step(plant: Plant, policy, reference, recorder):
         (record, recorder_state) = kernels
     fn = compose(step, compiled=True, OBSERVE=observe, CHECK=check, REFER=refer, DECIDE=decide,
                  APPLY=apply, RECORD=record)
-    return fn, structure(Parts(plant_state, reference_state, policy_state, recorder_state))
+    parts = structure(Parts(plant_state, reference_state, policy_state, recorder_state))
+    return entry(fn, 0, 0.0, parts), parts
 
 
 @dataclass

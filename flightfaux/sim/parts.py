@@ -12,7 +12,7 @@ from __future__ import annotations
 from numba import typeof, types
 from numba.experimental import structref
 
-from flightfaux.jit import kernel
+from flightfaux.jit import compose
 
 
 @structref.register
@@ -28,7 +28,6 @@ class CompiledParts(structref.StructRefProxy):
 structref.define_boxing(CompiledPartsType, CompiledParts)
 
 
-@kernel
 def _new(parts_type, plant, reference, policy, recorder):
     holder = structref.new(parts_type)
     holder.plant = plant
@@ -43,5 +42,7 @@ def structure(parts) -> CompiledParts:
     fields a compiled step reads as it would the tuple's."""
     fields = [(name, typeof(getattr(parts, name)))
               for name in ("plant", "reference", "policy", "recorder")]
-    return _new(CompiledPartsType(fields), parts.plant, parts.reference, parts.policy,
-                parts.recorder)
+    parts_type = CompiledPartsType(fields)
+    # One constructor per type: its cache entry holds this type's signature alone.
+    new = compose(_new, compiled=True, key=str(parts_type))
+    return new(parts_type, parts.plant, parts.reference, parts.policy, parts.recorder)

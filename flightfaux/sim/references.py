@@ -14,7 +14,7 @@ class TableState(NamedTuple):
     disturbance: np.ndarray  # the measured disturbance d, none: shape (0,)
 
 
-@kernel
+@kernel(inline=True)
 def refer(s, k, t, y):
     """r of step k, and the (empty) measured disturbance."""
     return s.table[k], s.disturbance

@@ -23,7 +23,7 @@ class RowState(NamedTuple):
     count: np.ndarray   # int64 [NEW_BLOCK, TOTAL]
 
 
-@kernel
+@kernel(inline=True)
 def record_row(s, y, r, u, diag):
     """Append the row of this step (see the module docstring)."""
     i = s.count[NEW_BLOCK]
@@ -43,7 +43,7 @@ def record_row(s, y, r, u, diag):
     s.count[TOTAL] += 1
 
 
-@kernel
+@kernel(inline=True)
 def record(s, k, t, y, r, d, u, policy, plant):
     """The loop's RECORD part, compiled: the policy's state carries its diagnostics as ``diag``."""
     record_row(s, y, r, u, policy.diag)

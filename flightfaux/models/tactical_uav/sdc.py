@@ -145,10 +145,12 @@ def inner_disturbance(params: TacticalUAV, phi: float, theta: float) -> np.ndarr
 def outer_B(phi: float, theta: float) -> np.ndarray:
     """B_out(phi, theta) of (7.30), 4 x 6."""
     sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-    return np.array([[0.0, 0.0, 0.0, 1.0, st / ct * sf, st / ct * cf],
-                     [0.0, 0.0, 0.0, 0.0, cf, -sf],
-                     [0.0, 0.0, 0.0, 0.0, sf / ct, cf / ct],
-                     [st, -sf * ct, -cf * ct, 0.0, 0.0, 0.0]])
+    B = np.zeros((4, 6))
+    B[0, 3], B[0, 4], B[0, 5] = 1.0, st / ct * sf, st / ct * cf
+    B[1, 4], B[1, 5] = cf, -sf
+    B[2, 4], B[2, 5] = sf / ct, cf / ct
+    B[3, 0], B[3, 1], B[3, 2] = st, -sf * ct, -cf * ct
+    return B
 
 
 def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
