@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import platform
-from dataclasses import replace
 
 from flightfaux import scenarios
 from flightfaux.apps.flight import fly
@@ -36,8 +35,7 @@ def main() -> None:
         base = scenarios.load(name).with_overrides(duration_s=args.duration, seed=args.seed)
         wall_2hz = None
         for label, kind, hz in CASES:
-            s = replace(base, controller=replace(base.controller, kind=kind, gain_update_hz=hz))
-            scenarios.validate(s)
+            s = base.replace(controller={"kind": kind, "gain_update_hz": hz})
             r = fly(s)
             wall_2hz = wall_2hz or r["wall_time_s"]
             f = lambda v, spec=".2f": "n/a" if v is None else format(v, spec)  # noqa: E731

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-from dataclasses import replace
 
 from flightfaux import scenarios
 from flightfaux.apps.flight import fly
@@ -45,12 +44,11 @@ def main() -> None:
                                              (150, 300, 500), (300, 1000, 3000), ("right", "left")):
         if (h, d) not in ((1000, "right"), (300, "left"), (3000, "right"), (1000, "left")):
             continue  # both directions at 1000 m; the altitude extremes once each
-        s = replace(base, flight=replace(base.flight, airspeed_mps=float(V), altitude_m=float(h),
-                                         duration_s=args.duration),
-                    maneuver=replace(base.maneuver, radius_m=float(R), direction=d),
-                    controller=replace(base.controller, kind=kind))
         try:
-            scenarios.validate(s)
+            s = base.replace(flight={"airspeed_mps": float(V), "altitude_m": float(h),
+                                     "duration_s": args.duration},
+                             maneuver={"radius_m": float(R), "direction": d},
+                             controller={"kind": kind})
         except scenarios.ScenarioError:
             continue
         r = fly(s)
