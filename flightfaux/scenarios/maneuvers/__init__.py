@@ -16,27 +16,8 @@ same from their code::
 
 from __future__ import annotations
 
+from flightfaux.scenarios.maneuvers import coordinated_turn, straight  # noqa: F401 - they register
 from flightfaux.scenarios.maneuvers.base import Maneuver, ScenarioError
-
-_KINDS: dict[str, type[Maneuver]] = {}
-
-
-def register(cls: type[Maneuver]) -> type[Maneuver]:
-    """Make ``cls`` a maneuver kind under its tag (``class X(Maneuver, tag="x")``)."""
-    tag = cls.__struct_config__.tag
-    if not isinstance(tag, str) or not issubclass(cls, Maneuver):
-        raise TypeError(f"{cls.__name__}: a maneuver kind subclasses Maneuver with tag='name'")
-    if tag in _KINDS and _KINDS[tag] is not cls:
-        raise ValueError(f"maneuver kind {tag!r} is registered twice")
-    _KINDS[tag] = cls
-    return cls
-
-
-def kinds() -> dict[str, type[Maneuver]]:
-    """The registered kinds, by name."""
-    return dict(_KINDS)
-
-
-from flightfaux.scenarios.maneuvers import coordinated_turn, straight  # noqa: E402,F401
+from flightfaux.scenarios.maneuvers.registry import kinds, register
 
 __all__ = ["Maneuver", "ScenarioError", "kinds", "register"]

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.scenarios.maneuvers import register
+from flightfaux.scenarios.maneuvers.registry import register
 from flightfaux.scenarios.maneuvers.base import Commands, Maneuver, ScenarioError
 
 ROLL_RATE_CMD_RADPS = math.radians(15.0)  # a gentle roll-in, well inside the aileron's authority
