@@ -30,7 +30,6 @@ import io
 import os
 import platform
 import pstats
-import statistics
 import sys
 import tempfile
 import time
@@ -59,6 +58,7 @@ CASES = (  # label, controller, gain_update_hz, target ratio to JSBSim alone
     ("SDRE, gains at 2 Hz (thesis)", "sdre", 2.0, None),
     ("FPRE", "fpre", 120.0, 3.0))
 FLOOR = ("the loop, autopilot doing nothing", 1.5)
+BARE_LOOP = "the loop, autopilot doing nothing, no files"  # what telemetry.csv costs, by difference
 
 
 class Idle(NamedTuple):
@@ -95,14 +95,15 @@ def scenario(kind: str, gain_update_hz: float, duration_s: float):
         controller={"kind": kind, "gain_update_hz": gain_update_hz})
 
 
-def flight_s(kind: str, hz: float, duration_s: float, idle: bool = False) -> float:
+def flight_s(kind: str, hz: float, duration_s: float, idle: bool = False,
+             files: bool = True) -> float:
     """Wall seconds of one whole flight with its files written (start-up included)."""
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
         if idle:
             setup = build(scenario(kind, hz, duration_s))
             setup.policy = FeedForward(setup.policy.diagnostic_names)
-            summary = fly_setup(setup, out)
+            summary = fly_setup(setup, out if files else None)
         else:
             summary = fly(scenario(kind, hz, duration_s), out)
         wall = time.perf_counter() - t0
@@ -112,18 +113,22 @@ def flight_s(kind: str, hz: float, duration_s: float, idle: bool = False) -> flo
     return wall
 
 
-def marginal_s(kind: str, hz: float, long_s: float, idle: bool = False) -> float:
-    return flight_s(kind, hz, long_s, idle) - flight_s(kind, hz, SHORT_S, idle)
+def marginal_s(kind: str, hz: float, long_s: float, idle: bool = False,
+               files: bool = True) -> float:
+    return (flight_s(kind, hz, long_s, idle, files)
+            - flight_s(kind, hz, SHORT_S, idle, files))
 
 
 def measure(repeats: int, long_s: float) -> dict:
     steps = int(round((long_s - SHORT_S) * 120))
-    rows = {"JSBSim alone": [], FLOOR[0]: [], **{label: [] for label, *_ in CASES}}
+    rows = {"JSBSim alone": [], BARE_LOOP: [], FLOOR[0]: [],
+            **{label: [] for label, *_ in CASES}}
     for label, kind, hz, _ in CASES:  # compile or load the kernels before anything is timed
         flight_s(kind, hz, SHORT_S)
     flight_s("sdre", 120.0, SHORT_S, idle=True)
     for i in range(repeats):
         rows["JSBSim alone"].append(bare_jsbsim.stepping_s(steps))
+        rows[BARE_LOOP].append(marginal_s("sdre", 120.0, long_s, idle=True, files=False))
         rows[FLOOR[0]].append(marginal_s("sdre", 120.0, long_s, idle=True))
         for label, kind, hz, _ in CASES:
             rows[label].append(marginal_s(kind, hz, long_s))
@@ -138,7 +143,7 @@ def measure(repeats: int, long_s: float) -> dict:
     print("|---|---|---|---|---|")
     print(f"| JSBSim alone (15 reads, 4 writes, run) | {1e6 * np.median(base) / steps:.1f} | 1.00 "
           "| | |")
-    targets = {FLOOR[0]: FLOOR[1], **{label: t for label, _, _, t in CASES}}
+    targets = {BARE_LOOP: None, FLOOR[0]: FLOOR[1], **{label: t for label, _, _, t in CASES}}
     verdicts = {}
     for label, target in targets.items():
         r = np.array(rows[label]) / base  # pass by pass: each against the baseline beside it
@@ -202,6 +207,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="interleaved passes (default 5)")
     ap.add_argument("--quick", action="store_true", help="40 s - 20 s flights, one pass")
+    ap.add_argument("--long", type=float, default=120.0, metavar="S",
+                    help="the long flight of the difference, s (default 120; longer flights "
+                         "shrink the start-up's scatter in the figures)")
     ap.add_argument("--profile", action="store_true", help="also show where a step's time goes")
     args = ap.parse_args()
     if args.repeats < 1:
@@ -210,7 +218,9 @@ def main() -> None:
           f"{len(os.sched_getaffinity(0))}, python {platform.python_version()}, numpy "
           f"{np.__version__}, numba {numba.__version__}, jsbsim {jsbsim.__version__}, "
           f"{datetime.date.today().isoformat()}, load average {os.getloadavg()[0]:.2f}")
-    measure(1 if args.quick else args.repeats, 40.0 if args.quick else 120.0)
+    if not args.long > SHORT_S:
+        ap.error(f"--long must exceed the {SHORT_S:g} s of the short flight")
+    measure(1 if args.quick else args.repeats, 40.0 if args.quick else args.long)
     if args.profile:
         profile()
 

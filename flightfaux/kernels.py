@@ -11,64 +11,18 @@ beat BLAS calls.
 Each computation is written once, as a ``*_into`` kernel that writes its results
 and works in arrays it is given; the plain-named function beside it allocates
 those arrays and calls it.  A loop that steps 120 times a second keeps its arrays
-(:class:`Work`) and calls the ``*_into`` kernels, which allocate nothing; both give
-the same numbers to the bit, the arithmetic being the same in the same order.
+(:class:`flightfaux.control.tracking.LoopState`) and calls the ``*_into`` kernels,
+which allocate nothing; both give the same numbers to the bit, the arithmetic being
+the same in the same order.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
 from flightfaux.jit import kernel
-
-
-class Work(NamedTuple):
-    """Arrays a loop's steps compute in (n states, m inputs, c reference + disturbance
-    columns of the gains); :func:`work` makes them."""
-
-    S: np.ndarray       # n x n, the step's S = B R2^-1 B^T
-    RBt: np.ndarray     # m x n, R2^-1 B^T
-    M: np.ndarray       # n x n, A^T - P S
-    c: np.ndarray       # n, the g-equation's input
-    Dd: np.ndarray      # n, D1 d
-    g: np.ndarray       # n, g of this step
-    u: np.ndarray       # m, the step's input
-    um1: np.ndarray     # m scratch ...
-    um2: np.ndarray
-    nn1: np.ndarray     # n x n scratch ...
-    nn2: np.ndarray
-    nn3: np.ndarray
-    nn4: np.ndarray
-    nn5: np.ndarray
-    nn6: np.ndarray
-    v1: np.ndarray      # n scratch ...
-    v2: np.ndarray
-    v3: np.ndarray
-    v4: np.ndarray
-    col: np.ndarray     # n x 1
-    lyap: np.ndarray    # n(n+1)/2 x n(n+1)/2, a Lyapunov operator
-    lyap_lu: np.ndarray  # its elimination
-    lyap_rhs: np.ndarray  # n(n+1)/2 x 1
-    lyap_sol: np.ndarray
-    gains_rhs: np.ndarray  # n x c, [W, P D1]
-    gains_sol: np.ndarray  # n x c, M^-1 [W, P D1]
-    gains_G: np.ndarray   # m x c
-    PD1: np.ndarray       # n x (c - nr)
-
-
-@kernel
-def work(n, m, nr, p):
-    """A :class:`Work` for a loop of n states, m inputs, nr references and p disturbances."""
-    nn = n * (n + 1) // 2
-    z = np.zeros
-    return Work(z((n, n)), z((m, n)), z((n, n)), z(n), z(n), z(n), z(m), z(m), z(m),
-                z((n, n)), z((n, n)), z((n, n)), z((n, n)), z((n, n)), z((n, n)),
-                z(n), z(n), z(n), z(n), z((n, 1)),
-                z((nn, nn)), z((nn, nn)), z((nn, 1)), z((nn, 1)), z((n, nr + p)),
-                z((n, nr + p)), z((m, nr + p)), z((n, p)))
 
 
 # ---- products ---------------------------------------------------------------------------
@@ -84,6 +38,20 @@ def matmul_into(out, A, B):
             out[i, j] = 0.0
         for p in range(k):
             a = A[i, p]
+            for j in range(m):
+                out[i, j] += a * B[p, j]
+
+
+@kernel(allocates=False)
+def matmul_tn_into(out, A, B):
+    """out = A^T B, summed as :func:`matmul_into` sums (without forming A^T)."""
+    n, k = A.shape[1], A.shape[0]
+    m = B.shape[1]
+    for i in range(n):
+        for j in range(m):
+            out[i, j] = 0.0
+        for p in range(k):
+            a = A[p, i]
             for j in range(m):
                 out[i, j] += a * B[p, j]
 
@@ -255,13 +223,7 @@ def input_weight(B, R2inv):
 def care_relative_residual_into(P, A, S, R1, AtP, PS, PSP, res):
     """||A^T P + P A - P S P + R1|| / (2||A^T P|| + ||P S P|| + ||R1||), Frobenius norms."""
     n = P.shape[0]
-    for i in range(n):
-        for j in range(n):
-            AtP[i, j] = 0.0
-        for p in range(n):
-            a = A[p, i]
-            for j in range(n):
-                AtP[i, j] += a * P[p, j]
+    matmul_tn_into(AtP, A, P)
     matmul_into(PS, P, S)
     matmul_into(PSP, PS, P)
     for i in range(n):
@@ -343,13 +305,7 @@ def care_newton_into(P, A, S, R1, tol, max_iter, SP, Acl, Q, Qs, t1, t2, L, LU, 
     for i in range(n):
         for j in range(n):
             Acl[i, j] = A[i, j] - SP[i, j]
-    for i in range(n):  # AtP = Acl^T P
-        for j in range(n):
-            t1[i, j] = 0.0
-        for p in range(n):
-            a = Acl[p, i]
-            for j in range(n):
-                t1[i, j] += a * P[p, j]
+    matmul_tn_into(t1, Acl, P)
     for i in range(n):
         for j in range(n):
             Q[i, j] = -(t1[i, j] + t1[j, i])

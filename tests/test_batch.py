@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from flightfaux import riccati
+from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.control import Tracking, in_series, oscillator
 from flightfaux.control.internal_model import augmented
-from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.models import ball_beam, van_der_pol
 from flightfaux.sim import simulate
 

@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flightfaux import kernels, riccati
-from flightfaux.models.tactical_uav import sdc
-from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.autopilot.dual_loop import outer_matrices
 from flightfaux.control.gains import RiccatiLaw
+from flightfaux.models.tactical_uav import sdc
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 
 
 def random_system(rng, n, m):

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from flightfaux.apps import sweeps
-from flightfaux.telemetry import plots
 from flightfaux.apps.examples import ch5
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.models import van_der_pol
+from flightfaux.telemetry import plots
 
 # 300 samples: on the 2 x 2 grid one start of 6.10 converges and three have not yet.
 VDP_STEPS = 300

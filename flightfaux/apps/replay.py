@@ -24,7 +24,6 @@ from flightfaux.sim.sink import Sink, SinkSet
 from flightfaux.telemetry import registry
 from flightfaux.telemetry.rerun_sink import POSE_COLUMNS
 
-
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)
 META_KEYS = ("limits", "params", "scenario")
 BLOCK_S = 1.0  # sim time per samples() call, as a flight loop would hand them over

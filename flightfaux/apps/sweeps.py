@@ -44,11 +44,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from flightfaux import scenarios
-from flightfaux.telemetry import plots
 from flightfaux.apps.examples import ch5, ch6_stabilisation
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.apps.examples.registry import regulation_variant, tracking_variant, variant
 from flightfaux.models import rtac, van_der_pol
+from flightfaux.telemetry import plots
 
 CSV_NAME, FIGURE_NAME, SUMMARY_NAME = "sweep.csv", "sweep.png", "summary.json"
 EXECUTORS = ("local", "dask")

@@ -164,34 +164,47 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
 
 class LinkState(NamedTuple):
     g_mps2: float
-    lo: np.ndarray  # limits of [da de dr thrust_n]
+    lo: np.ndarray     # limits of [da de dr thrust_n]
     hi: np.ndarray
+    r_in: np.ndarray   # the inner loop's reference, d and input of this step (the link's own:
+    d_in: np.ndarray   # a step allocates none of them)
+    u: np.ndarray
+    none: np.ndarray   # the inner loop's schedule: nothing
+
+
+def link_state(params: TacticalUAV) -> LinkState:
+    return LinkState(params.g_mps2, np.array(params.controls_min), np.array(params.controls_max),
+                     np.zeros(6), np.zeros(6 + AIRSPEED - INNER_FF), np.zeros(4), np.zeros(0))
 
 
 @kernel(inline=True)
 def outer_inputs(link, y, r):
     """The outer loop's (x, r, d, w): the attitude and altitude, their commands, the steady
-    turn's [v w p q r] as the disturbance, and the measured u it is scheduled on."""
-    return y[_PHI:_H + 1].copy(), r[:OUTER_FF].copy(), r[OUTER_FF:INNER_FF].copy(), y[_U:_U + 1].copy()
+    turn's [v w p q r] as the disturbance, and the measured u it is scheduled on (views of
+    y and r, which the laws only read)."""
+    return y[_PHI:_H + 1], r[:OUTER_FF], r[OUTER_FF:INNER_FF], y[_U:_U + 1]
 
 
 @kernel(inline=True)
 def inner_inputs(link, y, r, du_outer):
     """The inner loop's (x, r, d, w): r_in = [V_cmd cos(alpha) cos(beta), the outer loop's
     v w p q r] and d_in = [gravity (7.25); u_ref]."""
-    r_in = np.empty(6)
+    r_in, d_in = link.r_in, link.d_in
     r_in[0] = r[AIRSPEED] * math.cos(y[_ALPHA]) * math.cos(y[_BETA])
-    r_in[1:] = r[OUTER_FF:INNER_FF] + du_outer
-    d_in = np.zeros(6 + AIRSPEED - INNER_FF)
-    d_in[:3] = eom.gravity_body_mps2(link.g_mps2, y[_PHI], y[_THETA])
-    d_in[6:] = r[INNER_FF:AIRSPEED]
-    return y[_U:_R + 1].copy(), r_in, d_in, np.zeros(0)
+    for i in range(5):
+        r_in[1 + i] = r[OUTER_FF + i] + du_outer[i]
+    eom.gravity_body_into(d_in, link.g_mps2, y[_PHI], y[_THETA])
+    for i in range(AIRSPEED - INNER_FF):
+        d_in[6 + i] = r[INNER_FF + i]
+    return y[_U:_R + 1], r_in, d_in, link.none
 
 
 @kernel(inline=True)
 def output(link, y, r, du_inner):
     """[da de dr thrust_n] = the steady turn's inputs + the inner loop's deviation."""
-    return r[INNER_FF:AIRSPEED] + du_inner
+    for i in range(link.u.size):
+        link.u[i] = r[INNER_FF + i] + du_inner[i]
+    return link.u
 
 
 def autopilot(kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
@@ -202,9 +215,7 @@ def autopilot(kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
                      dt=dt_s, update_every=update_every)
     inner = Tracking(inner_model(params, rho_kgpm3), kind, np.diag(weights.R1_in),
                      np.diag(weights.R2_in), dt=dt_s, update_every=update_every)
-    link = Link(LinkState(params.g_mps2, np.array(params.controls_min),
-                          np.array(params.controls_max)),
-                outer_inputs, inner_inputs, output, INNER_REFERENCE_NAMES)
+    link = Link(link_state(params), outer_inputs, inner_inputs, output, INNER_REFERENCE_NAMES)
     return Cascade(outer, inner, link, compiled=compiled)
 
 

@@ -46,7 +46,8 @@ class Link(NamedTuple):
     """How a cascade reads the plant and the reference: compiled functions and their constants.
 
     ``state`` must have ``lo`` and ``hi``, the limits of the plant's inputs; ``reference_names``
-    name the inner loop's reference (reported in the diagnostics).
+    name the inner loop's reference (reported in the diagnostics).  ``output`` may return
+    an array of the link's own, which the cascade clips in place.
     """
 
     state: tuple
@@ -60,7 +61,7 @@ def loop_step(s, k, t, x, r, d, w):
     """A Tracking step on a model's compiled matrices (bound: MATRICES)."""
     A, B, D1 = MATRICES(x, w, s.consts)  # noqa: F821 - bound by compose
     status = law_step(s.law, A, B, D1, x, r, d, k)
-    return s.law.work.u, status
+    return tracking.vec(s.law, tracking.U_), status
 
 
 def cascade_step(c, k, t, y, r, d):
@@ -82,13 +83,13 @@ def cascade_step(c, k, t, y, r, d):
 
 @kernel(inline=True)
 def clipped(u, lo, hi):
-    """(u within [lo, hi], whether any input was at a limit)."""
-    out = np.empty(u.size)
+    """(u within [lo, hi], clipped in place; whether any input was at a limit)."""
     saturated = False
     for i in range(u.size):
-        out[i] = np.minimum(np.maximum(u[i], lo[i]), hi[i])  # NaN stays NaN
-        saturated |= out[i] != u[i]
-    return out, saturated
+        v = np.minimum(np.maximum(u[i], lo[i]), hi[i])  # NaN stays NaN
+        saturated |= v != u[i]
+        u[i] = v
+    return u, saturated
 
 
 @kernel(inline=True)
@@ -96,10 +97,10 @@ def report(diag, outer, inner, r_in, saturated):
     """The diagnostics a cascade step leaves: r_in, ||P||_F and ||K||_F (inner, outer), failures."""
     n = r_in.size
     diag[:n] = r_in
-    diag[n] = kernels.frobenius(inner.P)
-    diag[n + 1] = kernels.frobenius(outer.P)
-    diag[n + 2] = kernels.frobenius(inner.K)
-    diag[n + 3] = kernels.frobenius(outer.K)
+    diag[n] = kernels.frobenius(tracking.mat(inner, tracking.P_))
+    diag[n + 1] = kernels.frobenius(tracking.mat(outer, tracking.P_))
+    diag[n + 2] = kernels.frobenius(tracking.mat(inner, tracking.K_))
+    diag[n + 3] = kernels.frobenius(tracking.mat(outer, tracking.K_))
     diag[n + 4] = outer.flags[tracking.FAILURES] + inner.flags[tracking.FAILURES]
     diag[n + 5] = 1.0 if saturated else 0.0
 
@@ -181,7 +182,7 @@ class Cascade(Policy):
         while status != OK:
             self.resolve(status, obs.t)
             u, status = self._step(self.state, obs.k, obs.t, obs.y, obs.r, obs.d)
-        return u
+        return u.copy()  # the link's own array, which the next step overwrites
 
     def resolve(self, status: int, t: float) -> None:
         """After a step returned ``status``: give the loop that asked its P (the step is then

@@ -11,8 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from flightfaux.control.gains import RiccatiLaw
-from flightfaux.control.policy import (Observation, Policy, estimator_gain, regulator_gain,
-                                       rk4_linear)
+from flightfaux.control.policy import (
+    Observation,
+    Policy,
+    estimator_gain,
+    regulator_gain,
+    rk4_linear,
+)
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.stacked import matvec
 

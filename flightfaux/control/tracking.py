@@ -48,114 +48,151 @@ LAW, EVERY, HAS_P, HAS_G, HAS_GAINS, P_GIVEN, SOLVES, FAILURES, STAGED = range(9
 NEW_P, KEPT_P = 1, 2  # P_GIVEN: a fresh solution from Python, or the last good one kept
 
 
-class LoopState(NamedTuple):
-    """What one tracking loop keeps between steps, as arrays a compiled step reads and writes.
+# The blocks of a loop's one array (name, rows, cols): the state, then what a step stages to
+# replace it (the same blocks in the same order: a commit is one copy), then the weights,
+# the last step's A and B, and the arrays a step computes in.
+def _blocks(n: int, m: int, nr: int, p: int):
+    nn, c = n * (n + 1) // 2, nr + p
+    state = (("P", n, n), ("g", n, 1), ("K", m, n), ("Kr", m, nr), ("Kd", m, p))
+    return (*state, *((f"staged_{name}", r, k) for name, r, k in state),
+            ("W", n, nr), ("V", n, n), ("R2inv", m, m), ("A", n, n), ("B", n, m),
+            ("S", n, n), ("RBt", m, n), ("M", n, n), ("c", n, 1), ("Dd", n, 1), ("gw", n, 1),
+            ("u", m, 1), ("um1", m, 1), ("um2", m, 1),
+            *((f"nn{i}", n, n) for i in range(1, 7)), *((f"v{i}", n, 1) for i in range(1, 5)),
+            ("col", n, 1), ("lyap", nn, nn), ("lyap_lu", nn, nn), ("lyap_rhs", nn, 1),
+            ("lyap_sol", nn, 1), ("gains_rhs", n, c), ("gains_sol", n, c), ("gains_G", m, c),
+            ("PD1", n, p))
 
-    ``A``, ``B``: the matrices of the last step (a solve from scratch needs them);
-    ``staged_*``: a step's results until :func:`law_commit`.
+
+BLOCKS = tuple(name for name, _, _ in _blocks(1, 1, 1, 1))
+(P_, G_, K_, KR_, KD_, SP_, SG_, SK_, SKR_, SKD_, W_, V_, R2INV_, A_, B_, S_, RBT_, M_, C_, DD_,
+ GW_, U_, UM1_, UM2_, NN1_, NN2_, NN3_, NN4_, NN5_, NN6_, V1_, V2_, V3_, V4_, COL_, LYAP_,
+ LYAP_LU_, LYAP_RHS_, LYAP_SOL_, GAINS_RHS_, GAINS_SOL_, GAINS_G_, PD1_) = range(len(BLOCKS))
+
+
+class LoopState(NamedTuple):
+    """What one tracking loop keeps between steps: every matrix in one array (``lay`` holds
+    each block's offset, rows and columns), the flags, and the law's constants.
+
+    One array, not one per matrix: a compiled function that is handed a tuple pays for
+    every array in it, and a step hands its loops' states on several times.
     """
 
-    P: np.ndarray          # n x n
-    g: np.ndarray          # n
-    K: np.ndarray          # m x n, (5.59)
-    Kr: np.ndarray         # m x nr, (5.60)
-    Kd: np.ndarray         # m x p, (5.61)
-    W: np.ndarray          # n x nr, H^T R1 (5.56)
-    V: np.ndarray          # n x n, H^T R1 H (5.57)
-    R2inv: np.ndarray      # m x m
-    A: np.ndarray
-    B: np.ndarray
-    staged_P: np.ndarray
-    staged_g: np.ndarray
-    staged_K: np.ndarray
-    staged_Kr: np.ndarray
-    staged_Kd: np.ndarray
+    buf: np.ndarray        # float64, the blocks of _blocks
+    lay: np.ndarray        # int64 (blocks, 3): offset, rows, columns
     flags: np.ndarray      # int64, indexed by LAW, EVERY, ...
-    work: kernels.Work     # what a step computes in
     dt: float
     newton_tol: float
     newton_max_iter: int
     rk4_stable_step: float
 
 
+@kernel(inline=True)
+def mat(s, b):
+    """Block b of a loop's array, as a matrix (a view)."""
+    o = s.lay[b, 0]
+    return s.buf[o:o + s.lay[b, 1] * s.lay[b, 2]].reshape((s.lay[b, 1], s.lay[b, 2]))
+
+
+@kernel(inline=True)
+def vec(s, b):
+    """Block b of a loop's array, as a vector (a view)."""
+    o = s.lay[b, 0]
+    return s.buf[o:o + s.lay[b, 1] * s.lay[b, 2]]
+
+
 def new_loop_state(law: str, n: int, m: int, nr: int, p: int, W, V, R2inv, *, dt: float,
                    update_every: int = 1) -> LoopState:
     """A loop with no P yet (its first step asks for one)."""
-    def z(*shape):
-        return np.zeros(shape)
-
+    blocks = _blocks(n, m, nr, p)
+    sizes = np.array([r * c for _, r, c in blocks])
+    lay = np.column_stack([np.concatenate([[0], np.cumsum(sizes)[:-1]]),
+                           [r for _, r, _ in blocks], [c for _, _, c in blocks]]).astype(np.int64)
     flags = np.zeros(STAGED + 1, dtype=np.int64)
     flags[LAW], flags[EVERY] = LAWS[law], update_every
-    return LoopState(z(n, n), z(n), z(m, n), z(m, nr), z(m, p), np.array(W, dtype=float),
-                     np.array(V, dtype=float), np.array(R2inv, dtype=float), z(n, n), z(n, m),
-                     z(n, n), z(n), z(m, n), z(m, nr), z(m, p), flags,
-                     kernels.work(n, m, nr, p), float(dt), riccati.NEWTON_TOL,
-                     riccati.NEWTON_MAX_ITER, riccati.RK4_STABLE_STEP)
+    s = LoopState(np.zeros(int(sizes.sum())), lay, flags, float(dt), riccati.NEWTON_TOL,
+                  riccati.NEWTON_MAX_ITER, riccati.RK4_STABLE_STEP)
+    for b, value in ((W_, W), (V_, V), (R2INV_, R2inv)):
+        block(s, b)[:, :] = value
+    return s
+
+
+def block(s: LoopState, b: int) -> np.ndarray:
+    """Block b of a loop's array, from Python (a view)."""
+    o, r, c = s.lay[b]
+    return s.buf[o:o + r * c].reshape(r, c)
 
 
 @kernel(allocates=False)
 def law_step(s, A, B, D1, x, r, d, k):
-    """u of step k by the loop's law, (5.58)-(5.61) or (6.8)-(6.11), into ``s.work.u``; the status.
+    """u of step k by the loop's law, (5.58)-(5.61) or (6.8)-(6.11), into block U_; the status.
 
     SDRE solves the CARE (2.10) by Newton from the last P (``kernels.care_newton_into``), or
     takes the P that Python gave; between gain updates it applies the held gains.  FPRE
     applies P, g of this step and stages them RK4-integrated over dt with A, B frozen.
     Nothing of the loop changes until :func:`law_commit`; a status other than OK leaves it
-    as it was.  The arrays computed in are the loop's own (``s.work``): a step allocates
-    nothing (and so returns no array).
+    as it was.  The arrays computed in are the loop's own: a step allocates nothing (and so
+    returns no array).
     """
-    f, w = s.flags, s.work
-    kernels.copy_into(s.A, A)
-    kernels.copy_into(s.B, B)
+    f = s.flags
+    kernels.copy_into(mat(s, A_), A)
+    kernels.copy_into(mat(s, B_), B)
     f[STAGED] = 0
-    u = w.u
+    u = vec(s, U_)
     if f[HAS_P] == 0:
         _zero(u)
         return NEED_P
+    S, RBt, P = mat(s, S_), mat(s, RBT_), mat(s, SP_)
     if f[LAW] == SDRE:
         if f[HAS_GAINS] == 1 and k % f[EVERY] != 0:
-            _gains_times(u, s.K, s.Kr, s.Kd, x, r, d, w.um1, w.um2)
+            _gains_times(u, mat(s, K_), mat(s, KR_), mat(s, KD_), x, r, d, vec(s, UM1_),
+                         vec(s, UM2_))
             return OK
-        kernels.input_weight_into(w.S, w.RBt, B, s.R2inv)
-        P = s.staged_P
-        kernels.copy_into(P, s.P)
+        kernels.input_weight_into(S, RBt, B, mat(s, R2INV_))
+        kernels.copy_into(P, mat(s, P_))
         if f[P_GIVEN] == 0:
-            _, ok = kernels.care_newton_into(P, A, w.S, s.V, s.newton_tol, s.newton_max_iter,
-                                             w.nn1, w.nn2, w.nn3, w.nn4, w.nn5, w.nn6, w.lyap,
-                                             w.lyap_lu, w.lyap_rhs, w.lyap_sol)
+            _, ok = kernels.care_newton_into(
+                P, A, S, mat(s, V_), s.newton_tol, s.newton_max_iter, mat(s, NN1_),
+                mat(s, NN2_), mat(s, NN3_), mat(s, NN4_), mat(s, NN5_), mat(s, NN6_),
+                mat(s, LYAP_), mat(s, LYAP_LU_), mat(s, LYAP_RHS_), mat(s, LYAP_SOL_))
             if not ok:
                 _zero(u)
                 return NEED_P
-        kernels.sdre_gains_into(s.staged_K, s.staged_Kr, s.staged_Kd, A, w.S, w.RBt, D1, P,
-                                s.W, w.M, w.nn1, w.PD1, w.gains_rhs, w.gains_sol, w.gains_G)
+        K, Kr, Kd = mat(s, SK_), mat(s, SKR_), mat(s, SKD_)
+        kernels.sdre_gains_into(K, Kr, Kd, A, S, RBt, D1, P, mat(s, W_), mat(s, M_),
+                                mat(s, NN1_), mat(s, PD1_), mat(s, GAINS_RHS_),
+                                mat(s, GAINS_SOL_), mat(s, GAINS_G_))
         f[STAGED] = 1
-        _gains_times(u, s.staged_K, s.staged_Kr, s.staged_Kd, x, r, d, w.um1, w.um2)
+        _gains_times(u, K, Kr, Kd, x, r, d, vec(s, UM1_), vec(s, UM2_))
         return OK
-    K = s.staged_K
-    kernels.tracking_terms_into(K, w.S, w.RBt, w.M, w.Dd, w.c, A, B, D1, s.P, s.R2inv, s.W, r, d)
-    g = w.g
+    K, M, c, g = mat(s, SK_), mat(s, M_), vec(s, C_), vec(s, GW_)
+    P_now = mat(s, P_)
+    kernels.tracking_terms_into(K, S, RBt, M, vec(s, DD_), c, A, B, D1, P_now, mat(s, R2INV_),
+                                mat(s, W_), r, d)
     if f[HAS_G] == 1:
-        for i in range(g.size):
-            g[i] = s.g[i]
+        kernels.copy_into(mat(s, GW_), mat(s, G_))
     else:  # the g-equation's steady state at the first point (7.58)-(7.59)
+        col = mat(s, COL_)
+        kernels.copy_into(col, mat(s, C_))
+        kernels.solve_into(col, mat(s, NN1_), M, col)
         for i in range(g.size):
-            w.col[i, 0] = w.c[i]
-        kernels.solve_into(w.col, w.nn1, w.M, w.col)
-        for i in range(g.size):
-            g[i] = -w.col[i, 0]
-    kernels.matvec_into(w.um1, K, x)
-    kernels.matvec_into(u, w.RBt, g)
+            g[i] = -col[i, 0]
+    um1 = vec(s, UM1_)
+    kernels.matvec_into(um1, K, x)
+    kernels.matvec_into(u, RBt, g)
     for i in range(u.size):
-        u[i] = w.um1[i] + u[i]
+        u[i] = um1[i] + u[i]
     # M = (A - S P)^T sizes the RK4 substeps: the product is not formed twice.
-    n_sub = kernels.rk4_substeps_into(w.M, s.dt, s.rk4_stable_step, w.nn1, w.nn2)
-    P_next = s.staged_P
-    kernels.copy_into(P_next, s.P)
-    kernels.riccati_rk4_into(P_next, A, w.S, s.V, s.dt, n_sub, w.nn1, w.nn2, w.nn3, w.nn4)
-    kernels.rk4_linear_into(s.staged_g, w.M, w.c, g, s.dt, w.v1, w.v2, w.v3, w.v4)
-    if not kernels.all_finite(P_next):
+    n_sub = kernels.rk4_substeps_into(M, s.dt, s.rk4_stable_step, mat(s, NN1_), mat(s, NN2_))
+    kernels.copy_into(P, P_now)
+    kernels.riccati_rk4_into(P, A, S, mat(s, V_), s.dt, n_sub, mat(s, NN1_), mat(s, NN2_),
+                             mat(s, NN3_), mat(s, NN4_))
+    g_next = vec(s, SG_)
+    kernels.rk4_linear_into(g_next, M, c, g, s.dt, vec(s, V1_), vec(s, V2_), vec(s, V3_),
+                            vec(s, V4_))
+    if not kernels.all_finite(P):
         return P_ESCAPED
-    if not kernels.all_finite(s.staged_g):
+    if not kernels.all_finite(g_next):
         return G_ESCAPED
     f[STAGED] = 1
     return OK
@@ -177,21 +214,20 @@ def _gains_times(u, K, Kr, Kd, x, r, d, Kx, Krr):
         u[i] = Kx[i] + Krr[i] + u[i]
 
 
-@kernel(inline=True)
+@kernel(allocates=False)
 def law_commit(s):
-    """Make what the last :func:`law_step` staged the loop's state (held gains stage nothing)."""
+    """Make what the last :func:`law_step` staged the loop's state (held gains stage nothing):
+    the staged blocks over the state's, in one copy."""
     f = s.flags
     if f[STAGED] == 0:
         return
-    s.P[:, :] = s.staged_P
-    s.K[:, :] = s.staged_K
+    to, frm = s.lay[P_, 0], s.lay[SP_, 0]
+    for i in range(frm - to):
+        s.buf[to + i] = s.buf[frm + i]
     f[HAS_GAINS] = 1
     if f[LAW] == SDRE:
-        s.Kr[:, :] = s.staged_Kr
-        s.Kd[:, :] = s.staged_Kd
         f[SOLVES] += f[P_GIVEN] != KEPT_P  # the Newton answer, or a fresh one from Python
     else:
-        s.g[:] = s.staged_g
         f[HAS_G] = 1
         f[SOLVES] += f[P_GIVEN] == NEW_P  # FPRE solves the CARE at its first point only
     f[P_GIVEN] = 0
@@ -237,10 +273,10 @@ class Tracking(Policy):
         self.state = new_loop_state(self.kind, m.n, m.m, self.W.shape[1], m.p, self.W, law.R1,
                                     law.R2inv, dt=self.dt, update_every=self.update_every)
         if self.kind == "fpre" and self.P0 is not None:
-            self.state.P[:, :] = self.P0
+            block(self.state, P_)[:, :] = self.P0
             self.state.flags[HAS_P] = 1
         if not isinstance(self.g0, str):
-            self.state.g[:] = self.g0
+            block(self.state, G_)[:, 0] = self.g0
             self.state.flags[HAS_G] = 1
 
     @property
@@ -259,15 +295,15 @@ class Tracking(Policy):
             self.resolve(t)
         self.check(status, t)
         law_commit(self.state)
-        return self.state.work.u.copy()  # the loop's work array, which the next step overwrites
+        return block(self.state, U_)[:, 0].copy()  # the next step overwrites the loop's own
 
     def resolve(self, t: float) -> None:
         """Solve the CARE at the last step's A, B from scratch and give the loop that P (or keep
         the last good one where there is none: :meth:`RiccatiLaw.solve`); then step again."""
         s, law = self.state, self.law
-        law.P = s.P.copy() if s.flags[HAS_P] else None
+        law.P = block(s, P_).copy() if s.flags[HAS_P] else None
         failures = law.stats.failures
-        s.P[:, :] = law.solve(s.A, s.B, t)
+        block(s, P_)[:, :] = law.solve(block(s, A_).copy(), block(s, B_).copy(), t)
         s.flags[HAS_P] = 1
         kept = law.stats.failures > failures
         s.flags[P_GIVEN] = KEPT_P if kept else NEW_P
@@ -284,15 +320,15 @@ class Tracking(Policy):
     # ---- what the loop's state says ------------------------------------------------------
     @property
     def P(self) -> np.ndarray | None:
-        return self.state.P if self.state.flags[HAS_P] else None
+        return block(self.state, P_) if self.state.flags[HAS_P] else None
 
     @property
     def K(self) -> np.ndarray | None:
-        return self.state.K if self.state.flags[HAS_GAINS] else None
+        return block(self.state, K_) if self.state.flags[HAS_GAINS] else None
 
     @property
     def g(self) -> np.ndarray | None:
-        return self.state.g if self.state.flags[HAS_G] else None
+        return block(self.state, G_)[:, 0] if self.state.flags[HAS_G] else None
 
     @property
     def solves(self) -> int:

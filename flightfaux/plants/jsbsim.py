@@ -29,7 +29,6 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import NamedTuple
 
 import jsbsim

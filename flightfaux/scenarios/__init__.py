@@ -13,8 +13,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from flightfaux.scenarios.maneuvers import Maneuver, ScenarioError, kinds, register
-from flightfaux.scenarios.schema import (CONTROL_HZ, SEVERITIES, Atmosphere, Controller, Flight,
-                                         Scenario, parse, validate)
+from flightfaux.scenarios.schema import (
+    CONTROL_HZ,
+    SEVERITIES,
+    Atmosphere,
+    Controller,
+    Flight,
+    Scenario,
+    parse,
+    validate,
+)
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 

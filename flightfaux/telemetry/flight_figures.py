@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from flightfaux.telemetry.plots import plt
 from flightfaux.telemetry.columns import INDEX
+from flightfaux.telemetry.plots import plt
 
 DEG = 180.0 / np.pi
 

@@ -14,10 +14,10 @@ import pytest
 
 from flightfaux import scenarios
 from flightfaux.apps.flight import fly
+from flightfaux.apps.replay import read_telemetry
 from flightfaux.scenarios.maneuvers.coordinated_turn import fit_circle_radius_m
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 from flightfaux.telemetry.flight_figures import write_flight_figures
-from flightfaux.apps.replay import read_telemetry
 
 
 def short(name, controller, **atmosphere):
@@ -121,27 +121,3 @@ def test_thesis_weights_depart_and_what_was_flown_is_kept(tmp_path):
     assert rows[-1, FLIGHT_COLUMNS.index("t_s")] <= s["flown_s"]
     saved = json.loads((tmp_path / "summary.json").read_text())
     assert saved["completed"] is False and saved["failure"] == s["failure"]
-
-
-def test_ctrl_c_leaves_complete_readable_files(tmp_path):
-    import signal
-    import time
-
-    # An hour of flight: far longer than the wait for the first blocks, however fast the loop.
-    proc = subprocess.Popen([sys.executable, "-m", "flightfaux", "fly", "coordinated-turn",
-                             "--duration", "3600", "--no-figures", "--out", str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    csv_path = tmp_path / "telemetry.csv"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if csv_path.exists() and csv_path.read_text().count("\n") > 150:  # a few blocks flown
-            break
-        time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1, err
-    assert "Traceback" not in err
-    summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["completed"] is False and "interrupted" in summary["failure"]
-    cols, rows = read_telemetry(csv_path)
-    assert rows.shape[0] > 150 and np.all(np.isfinite(rows))

@@ -12,7 +12,8 @@ from flightfaux.control import tracking
 from flightfaux.control.policy import Observation
 from flightfaux.control.tracking import Tracking
 from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
-from flightfaux.models.tactical_uav.state import STATE_SIZE, StateIndex as S
+from flightfaux.models.tactical_uav.state import STATE_SIZE
+from flightfaux.models.tactical_uav.state import StateIndex as S
 from flightfaux.scenarios.maneuvers.coordinated_turn import roll_in
 
 P = TacticalUAV()

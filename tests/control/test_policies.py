@@ -5,8 +5,16 @@ import pytest
 import scipy.linalg as sla
 
 from flightfaux import riccati
-from flightfaux.control import (InternalModelControl, ObserverCompensator, RiccatiLaw,
-                                StateFeedback, Tracking, in_series, integrator, oscillator)
+from flightfaux.control import (
+    InternalModelControl,
+    ObserverCompensator,
+    RiccatiLaw,
+    StateFeedback,
+    Tracking,
+    in_series,
+    integrator,
+    oscillator,
+)
 from flightfaux.control.policy import Observation
 from flightfaux.models.base import lti_model
 from flightfaux.sim import simulate

@@ -8,10 +8,10 @@ import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
-from flightfaux.control import RiccatiLaw
 from flightfaux.apps.examples import ch2
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.apps.examples.riccati_curves import bpre_schedule, sampled_loop_step
+from flightfaux.control import RiccatiLaw
 from flightfaux.models import lti
 
 R1, R2 = np.eye(2), np.eye(1)

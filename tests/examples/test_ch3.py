@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from flightfaux import riccati
-from flightfaux.control import InternalModelControl
 from flightfaux.apps.examples import ch3
 from flightfaux.apps.examples.registry import run_example
+from flightfaux.control import InternalModelControl
 from flightfaux.models import two_mass
 from flightfaux.sim import simulate
 

@@ -13,7 +13,8 @@ import scipy.linalg as sla
 
 from flightfaux.apps.examples import ch5
 from flightfaux.apps.examples.registry import run_example
-from flightfaux.models import rtac, van_der_pol as vdp
+from flightfaux.models import rtac
+from flightfaux.models import van_der_pol as vdp
 
 MU, TS = 0.15, vdp.TS_S
 

@@ -5,9 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from flightfaux.apps.examples import ch5, ch6_stabilisation as ch6
+from flightfaux.apps.examples import ch5
+from flightfaux.apps.examples import ch6_stabilisation as ch6
 from flightfaux.apps.examples.registry import run_example
-from flightfaux.models import rtac, van_der_pol as vdp
+from flightfaux.models import rtac
+from flightfaux.models import van_der_pol as vdp
 
 from .test_ch5 import undetectable_modes, vdp_sdc_by_hand
 

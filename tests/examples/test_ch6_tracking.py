@@ -7,10 +7,10 @@ import pytest
 from scipy.optimize import fsolve
 
 from flightfaux import riccati
-from flightfaux.control import Tracking, in_series, oscillator
-from flightfaux.control.internal_model import augmented
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.apps.examples.registry import run_example
+from flightfaux.control import Tracking, in_series, oscillator
+from flightfaux.control.internal_model import augmented
 from flightfaux.models import rtac, van_der_pol
 from flightfaux.sim import simulate
 

@@ -4,8 +4,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sdc_checks import (assert_balanced, assert_euler_view, assert_exact_sdcs,
-                        assert_jacobian_is_the_finite_difference)
+from sdc_checks import (
+    assert_balanced,
+    assert_euler_view,
+    assert_exact_sdcs,
+    assert_jacobian_is_the_finite_difference,
+)
 
 from flightfaux.models import rtac
 from flightfaux.models.base import numerical_jacobian

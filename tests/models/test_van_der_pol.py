@@ -5,7 +5,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
-from sdc_checks import assert_euler_view, assert_exact_sdcs, assert_jacobian_is_the_finite_difference
+from sdc_checks import (
+    assert_euler_view,
+    assert_exact_sdcs,
+    assert_jacobian_is_the_finite_difference,
+)
 
 from flightfaux.models import van_der_pol
 from flightfaux.models.base import numerical_jacobian

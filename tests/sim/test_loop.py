@@ -7,6 +7,7 @@ import sys
 import time
 
 import numpy as np
+import pytest
 
 from flightfaux.apps.replay import read_telemetry
 from flightfaux.sim.sink import Sink
@@ -49,7 +50,11 @@ def test_a_failing_flight_hands_over_what_it_flew_then_the_failure(tmp_path):
     assert rows == read_telemetry(tmp_path / "telemetry.csv")[1].shape[0] > 0
 
 
-def test_sigterm_ends_a_flight_with_its_files_whole(tmp_path):
+@pytest.mark.parametrize("signum, words", [(signal.SIGINT, "interrupted"),
+                                            (signal.SIGTERM, "terminated by SIGTERM"),
+                                            (signal.SIGHUP, "terminated by SIGHUP")])
+def test_a_signal_ends_a_flight_with_its_files_whole(tmp_path, signum, words):
+    # An hour of flight: far longer than the wait for the first blocks, however fast the loop.
     proc = subprocess.Popen([sys.executable, "-m", "flightfaux", "fly", "coordinated-turn",
                              "--duration", "3600", "--no-figures", "--out", str(tmp_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -59,13 +64,14 @@ def test_sigterm_ends_a_flight_with_its_files_whole(tmp_path):
         if csv_path.exists() and csv_path.read_text().count("\n") > 150:  # a few blocks flown
             break
         time.sleep(0.2)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(signum)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 1, err
     assert "Traceback" not in err
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["completed"] is False and "terminated by SIGTERM" in summary["failure"]
+    assert summary["completed"] is False and words in summary["failure"]
     _, rows = read_telemetry(csv_path)
     t = rows[:, 0]
+    # Every row once, in order, all of them finite; the summary covers them.
     assert rows.shape[0] > 150 and np.all(np.isfinite(rows)) and np.all(np.diff(t) > 0)
     assert summary["flown_s"] >= t[-1]

@@ -15,9 +15,8 @@ import os
 import socket
 import subprocess
 import sys
-from dataclasses import dataclass
-
 from collections import defaultdict
+from dataclasses import dataclass
 
 import numpy as np
 import pyarrow as pa

@@ -10,10 +10,10 @@ import os
 import numpy as np
 import pytest
 
+from flightfaux.apps.replay import read_telemetry, replay
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 from flightfaux.telemetry.mavlink_sink import MavlinkSink
 from flightfaux.telemetry.progress import Progress
-from flightfaux.apps.replay import read_telemetry, replay
 
 EVENTS = [{"t_s": 3.0, "text": "turn entry", "level": "info"},
           {"t_s": 14.02, "text": "thrust saturated", "level": "warning"}]

@@ -186,7 +186,7 @@ def test_streams_to_a_viewer_at_a_url(turn, free_port, tmp_path, read_rrd):
         record(turn, f"rerun+http://127.0.0.1:{port}/proxy")
     finally:
         server.send_signal(signal.SIGINT)  # its "Abort with Ctrl-C" ends the saved file
-        server.wait(10)
+        server.wait(30)  # it writes the file out first: over 10 s on two busy cores
     with pytest.warns(RerunWarning, match="no footer"):  # a streamed file has no manifest
         rec = read_rrd(saved)
     assert np.array_equal(rec.scalars("/plots/altitude/actual")[1][:, 0], turn.col("h_m"))

@@ -50,8 +50,6 @@ from __future__ import annotations
 import numpy as np
 
 from flightfaux import riccati
-from flightfaux.telemetry import plots
-from flightfaux.control import RiccatiLaw, StateFeedback
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -59,9 +57,11 @@ from flightfaux.apps.examples.registry import (
     variant,
 )
 from flightfaux.apps.examples.riccati_curves import bpre_schedule, sampled_loop_step
+from flightfaux.control import RiccatiLaw, StateFeedback
 from flightfaux.models import lti
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate
+from flightfaux.telemetry import plots
 
 #: Control step of every Chapter 2 run, before halving for fast closed-loop poles [s].
 DT_S = 0.01

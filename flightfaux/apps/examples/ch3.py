@@ -31,12 +31,12 @@ from __future__ import annotations
 import numpy as np
 
 from flightfaux import riccati
-from flightfaux.telemetry import plots
+from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.control import InternalModelControl, RiccatiLaw, in_series, oscillator
 from flightfaux.control.internal_model import augmented
-from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.models import two_mass
 from flightfaux.sim import Trajectory, simulate
+from flightfaux.telemetry import plots
 
 #: Command and disturbance frequencies of Example 3.1 [rad/sample].
 OMEGA_COMMAND, OMEGA_DISTURBANCE = 0.1, 0.5

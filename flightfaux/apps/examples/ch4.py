@@ -71,7 +71,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightfaux.telemetry import plots
+from flightfaux.apps.examples.registry import (
+    ExampleOutput,
+    example,
+    regulation_variant,
+    tracking_variant,
+    variant,
+)
 from flightfaux.control import (
     InternalModelControl,
     ObserverCompensator,
@@ -82,16 +88,10 @@ from flightfaux.control import (
     integrator,
     oscillator,
 )
-from flightfaux.apps.examples.registry import (
-    ExampleOutput,
-    example,
-    regulation_variant,
-    tracking_variant,
-    variant,
-)
 from flightfaux.models import flexible_beam, mathieu, rotating_disc
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate
+from flightfaux.telemetry import plots
 
 MATHIEU_DT_S, MATHIEU_HORIZON_S = 0.01, 20.0
 DISC_DT_S, DISC_HORIZON_S = 0.02, 60.0

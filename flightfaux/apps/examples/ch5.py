@@ -43,13 +43,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightfaux.telemetry import plots
+from flightfaux.apps.examples.registry import (
+    ExampleOutput,
+    example,
+    regulation_variant,
+    tracking_variant,
+    variant,
+)
 from flightfaux.control import ObserverCompensator, RiccatiLaw, StateFeedback, Tracking
-from flightfaux.apps.examples.registry import (ExampleOutput, example, regulation_variant,
-                                          tracking_variant, variant)
-from flightfaux.models import rtac, van_der_pol as vdp
+from flightfaux.models import rtac
+from flightfaux.models import van_der_pol as vdp
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate
+from flightfaux.telemetry import plots
 
 VDP_SDCS = ("A1", "A2", "AJ")
 RTAC_SDCS = ("A1", "A2", "A3", "A4", "AJ")

@@ -26,7 +26,12 @@ What we find against the thesis:
 from __future__ import annotations
 
 from flightfaux.apps.examples import ch5
-from flightfaux.apps.examples.ch5 import RTAC_TOL, rtac_full_state, rtac_output_feedback, vdp_stabilisation
+from flightfaux.apps.examples.ch5 import (
+    RTAC_TOL,
+    rtac_full_state,
+    rtac_output_feedback,
+    vdp_stabilisation,
+)
 from flightfaux.apps.examples.registry import ExampleOutput, example
 
 # Horizons in steps, read off Figs. 6.1 and 6.4.

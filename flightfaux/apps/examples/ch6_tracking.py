@@ -76,16 +76,25 @@ from collections.abc import Callable
 import numpy as np
 
 from flightfaux import riccati
-from flightfaux.telemetry import plots
-from flightfaux.control import (InternalModel, InternalModelControl, ObserverCompensator,
-                                RiccatiLaw, StateFeedback, Tracking, double_integrator, in_series,
-                                integrator, oscillator)
-from flightfaux.control.internal_model import augmented, augmented_output
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant, variant
+from flightfaux.control import (
+    InternalModel,
+    InternalModelControl,
+    ObserverCompensator,
+    RiccatiLaw,
+    StateFeedback,
+    Tracking,
+    double_integrator,
+    in_series,
+    integrator,
+    oscillator,
+)
+from flightfaux.control.internal_model import augmented, augmented_output
 from flightfaux.models import ball_beam, rtac, van_der_pol
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.sim import Trajectory, simulate
 from flightfaux.stacked import matvec
+from flightfaux.telemetry import plots
 
 #: Command following: max |z| over the last 10 % below this fraction of the command amplitude.
 Z_TOL_FRACTION = 0.05

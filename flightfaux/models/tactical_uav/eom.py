@@ -35,12 +35,21 @@ def air_data(x_in, rho_kgpm3: float) -> tuple[float, float, float, float]:
     return V, 0.5 * rho_kgpm3 * V * V, math.atan2(w, u), math.atan2(v, math.sqrt(Vuw2))
 
 
+@kernel(inline=True)
+def gravity_body_into(out, g_mps2: float, phi: float, theta: float) -> None:
+    """Gravity in body axes, the right-hand terms of (7.1)-(7.3) divided by m, into out[:3]."""
+    ct = math.cos(theta)
+    out[0] = -g_mps2 * math.sin(theta)
+    out[1] = g_mps2 * ct * math.sin(phi)
+    out[2] = g_mps2 * ct * math.cos(phi)
+
+
 @kernel
 def gravity_body_mps2(g_mps2: float, phi: float, theta: float) -> np.ndarray:
     """Gravity in body axes, the right-hand terms of (7.1)-(7.3) divided by m."""
-    ct = math.cos(theta)
-    return np.array([-g_mps2 * math.sin(theta), g_mps2 * ct * math.sin(phi),
-                     g_mps2 * ct * math.cos(phi)])
+    out = np.empty(3)
+    gravity_body_into(out, g_mps2, phi, theta)
+    return out
 
 
 def aero_forces_moments(params: TacticalUAV, x, controls, rho_kgpm3: float,

@@ -32,9 +32,9 @@ import math
 import numpy as np
 
 from flightfaux.jit import kernel
+from flightfaux.models.base import PseudoLinearModel
 from flightfaux.models.tactical_uav import eom
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.models.base import PseudoLinearModel
 
 INNER_STATE_NAMES = ("u_mps", "v_mps", "w_mps", "p_rps", "q_rps", "r_rps")
 INNER_INPUT_NAMES = ("da_rad", "de_rad", "dr_rad", "thrust_n")

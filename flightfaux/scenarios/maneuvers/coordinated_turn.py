@@ -19,8 +19,8 @@ import math
 import numpy as np
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.scenarios.maneuvers.registry import register
 from flightfaux.scenarios.maneuvers.base import Commands, Maneuver, ScenarioError
+from flightfaux.scenarios.maneuvers.registry import register
 
 ROLL_RATE_CMD_RADPS = math.radians(15.0)  # a gentle roll-in, well inside the aileron's authority
 STALL_MARGIN = 1.2  # the turn's stall speed at least 20 % below the airspeed

@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.scenarios.maneuvers.registry import register
 from flightfaux.scenarios.maneuvers.base import Commands, Maneuver
+from flightfaux.scenarios.maneuvers.registry import register
 
 
 @register
