@@ -28,32 +28,31 @@ from flightfaux.jit import kernel
 # ---- products ---------------------------------------------------------------------------
 
 @kernel(allocates=False)
-def matmul_into(out, A, B):
+def _product_into(out, A, B, transpose_a):
     # Row i of the product accumulated as sum_p A[i, p] B[p, :]: the inner loop has no
     # carried dependency, so it vectorises (a dot-product loop is latency-bound).
-    n, k = A.shape
+    n = A.shape[1] if transpose_a else A.shape[0]
+    k = A.shape[0] if transpose_a else A.shape[1]
     m = B.shape[1]
     for i in range(n):
         for j in range(m):
             out[i, j] = 0.0
         for p in range(k):
-            a = A[i, p]
+            a = A[p, i] if transpose_a else A[i, p]
             for j in range(m):
                 out[i, j] += a * B[p, j]
 
 
-@kernel(allocates=False)
+@kernel(inline=True)
+def matmul_into(out, A, B):
+    """out = A B."""
+    _product_into(out, A, B, False)
+
+
+@kernel(inline=True)
 def matmul_tn_into(out, A, B):
     """out = A^T B, summed as :func:`matmul_into` sums (without forming A^T)."""
-    n, k = A.shape[1], A.shape[0]
-    m = B.shape[1]
-    for i in range(n):
-        for j in range(m):
-            out[i, j] = 0.0
-        for p in range(k):
-            a = A[p, i]
-            for j in range(m):
-                out[i, j] += a * B[p, j]
+    _product_into(out, A, B, True)
 
 
 @kernel
