@@ -14,8 +14,9 @@ Per pass, interleaved (A B C ... A B C ...), and reported as medians:
      loop, through the same compiled step): the loop's own cost,
    - SDRE with gains every step, SDRE at the thesis's 2 Hz, and FPRE.
    Each ratio to (1); targets: the loop <= 1.5x, SDRE <= 5x, FPRE <= 3x.
-3. With --profile, where a step's time goes: the compiled step timed alone (no JSBSim),
-   and cProfile of a 20 s SDRE and FPRE flight.
+3. With --profile, where a step's time goes: the compiled step's own time a call in a
+   120 s flight under cProfile (the floor's, SDRE's, FPRE's), the same step timed alone on
+   a frozen state (no JSBSim; Newton starts from the answer), and cProfile's top entries.
 
 The machine is shared and noisy: read the ratios, taken pass by pass, not the absolute times.
 --quick flies 40 s - 20 s with one pass, for a smoke test.
@@ -178,28 +179,52 @@ def step_alone(kind: str, steps: int = 5000) -> float:
     return 1e6 * (time.perf_counter() - t0) / steps
 
 
+def _profiled(kind: str, idle: bool) -> pstats.Stats:
+    """cProfile of one 120 s flight (files written): the steady turn dominates, as in the figures."""
+    prof = cProfile.Profile()
+    with tempfile.TemporaryDirectory() as out:
+        setup = build(scenario(kind, 120.0, 120.0))
+        if idle:
+            setup.policy = FeedForward(setup.policy.diagnostic_names)
+        prof.enable()
+        fly_setup(setup, out)
+        prof.disable()
+    return pstats.Stats(prof)
+
+
+def _step_in_flight_us(stats: pstats.Stats) -> float:
+    """Own time a call of the compiled step (one C call: cProfile adds nothing inside it)."""
+    for (_, _, name), (_, calls, own, _, _) in stats.stats.items():
+        if name.startswith("<built-in method flightfaux.sim.loop.step_"):
+            return 1e6 * own / calls
+    raise SystemExit("the compiled step is not in the profile: did the flight run compiled?")
+
+
 def profile() -> None:
     print("\n### Where a step goes\n")
-    print("| kind | the compiled step alone, us | of which the call from Python, us |")
-    print("|---|---|---|")
     empty = kernel(lambda k, t, parts: 0)
     empty(0, 0.0, None)
     t0 = time.perf_counter()
     for k in range(20000):
         empty(k, 0.0, None)
     call_us = 1e6 * (time.perf_counter() - t0) / 20000
-    for kind in ("sdre", "fpre"):
-        print(f"| {kind.upper()} | {step_alone(kind):.1f} | {call_us:.2f} (a call of 3 arguments) |")
-    for kind in ("sdre", "fpre"):
-        prof = cProfile.Profile()
-        with tempfile.TemporaryDirectory() as out:
-            prof.enable()
-            fly(scenario(kind, 120.0, SHORT_S), out)
-            prof.disable()
-        buf = io.StringIO()
-        pstats.Stats(prof, stream=buf).strip_dirs().sort_stats("tottime").print_stats(12)
-        text = buf.getvalue()
-        print(f"\ncProfile of a {SHORT_S:g} s {kind.upper()} flight, top 12 by own time:\n```\n"
+    print(f"A call of an empty compiled function of the step's 3 arguments: {call_us:.2f} us.\n")
+    print("| autopilot | the compiled step in a 120 s flight, us a call | "
+          "the compiled step alone on a frozen state, us |")
+    print("|---|---|---|")
+    texts = {}
+    for kind, label, idle in (("sdre", "none (the floor)", True), ("sdre", "SDRE", False),
+                              ("fpre", "FPRE", False)):
+        stats = _profiled(kind, idle)
+        alone = "" if idle else f"{step_alone(kind):.1f}"
+        print(f"| {label} | {_step_in_flight_us(stats):.1f} | {alone} |")
+        if not idle:
+            buf = io.StringIO()
+            stats.stream = buf
+            stats.strip_dirs().sort_stats("tottime").print_stats(12)
+            texts[label] = buf.getvalue()
+    for label, text in texts.items():
+        print(f"\ncProfile of a 120 s {label} flight, top 12 by own time:\n```\n"
               f"{text[text.index('ncalls'):].rstrip()}\n```")
 
 
