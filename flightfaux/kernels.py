@@ -266,6 +266,15 @@ def is_positive_definite(M):
     return is_positive_definite_into(M, np.empty(M.shape))
 
 
+@kernel(inline=True)
+def _closed_loop_into(Acl, SP, A, S, P):
+    """Acl = A - S P, with SP = S P kept."""
+    matmul_into(SP, S, P)
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            Acl[i, j] = A[i, j] - SP[i, j]
+
+
 @kernel(allocates=False)
 def care_newton_into(P, A, S, R1, tol, max_iter, SP, Acl, Q, Qs, t1, t2, L, LU, rhs, sol):
     """Newton-Kleinman iterations for the CARE (2.10) from the guess in P, which they overwrite:
@@ -283,10 +292,7 @@ def care_newton_into(P, A, S, R1, tol, max_iter, SP, Acl, Q, Qs, t1, t2, L, LU, 
     res = care_relative_residual_into(P, A, S, R1, t1, t2, Q, Qs)
     it = 0
     while res > tol and it < max_iter:
-        matmul_into(SP, S, P)
-        for i in range(n):
-            for j in range(n):
-                Acl[i, j] = A[i, j] - SP[i, j]
+        _closed_loop_into(Acl, SP, A, S, P)
         matmul_into(Q, P, SP)
         for i in range(n):
             for j in range(n):
@@ -300,10 +306,7 @@ def care_newton_into(P, A, S, R1, tol, max_iter, SP, Acl, Q, Qs, t1, t2, L, LU, 
         it += 1
     if res > tol:
         return res, False
-    matmul_into(SP, S, P)
-    for i in range(n):
-        for j in range(n):
-            Acl[i, j] = A[i, j] - SP[i, j]
+    _closed_loop_into(Acl, SP, A, S, P)
     matmul_tn_into(t1, Acl, P)
     for i in range(n):
         for j in range(n):
