@@ -6,8 +6,8 @@ not change keeps the compiled code of a callee in another file even after that
 file changed.  flightfaux's kernels call across files (a cascade calls the models'
 matrices, the flight step calls the plant's and the policy's kernels), so their
 cache lives in ``__pycache__/numba-<hash>`` beside each source file, the hash
-taken over every package file that uses this module: an edit to any kernel
-recompiles all of them, never a stale mix.
+taken over every source file of the package: an edit anywhere in it recompiles all
+kernels, never a stale mix.
 
 :func:`compose` is how a per-step procedure is written once and run two ways.  A
 *definition* is a plain function that calls its parts through global names
@@ -31,13 +31,12 @@ KERNEL_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 
 def _source_hash() -> str:
-    """A hash of every package source that defines or composes kernels (they import this module)."""
+    """A hash of every package source: kernels also freeze the module constants they read
+    (state indices, status codes), wherever those are defined."""
     h = hashlib.sha256()
     for path in sorted(PACKAGE_DIR.rglob("*.py")):
-        text = path.read_bytes()
-        if b"flightfaux.jit" in text or path.name == "jit.py":
-            h.update(str(path.relative_to(PACKAGE_DIR)).encode())
-            h.update(text)
+        h.update(str(path.relative_to(PACKAGE_DIR)).encode())
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -78,7 +77,7 @@ def kernel(fn=None, *, inline: bool = False, allocates: bool = True):
     options = {**KERNEL_OPTIONS, **({"inline": "always"} if inline else {}),
                **({} if allocates else {"_nrt": False})}
     if fn is None:
-        return lambda f: numba.njit(**options)(f)
+        return numba.njit(**options)
     return numba.njit(**options)(fn)
 
 
@@ -131,15 +130,3 @@ def compiled_here(definition) -> bool:
     folder = Path(definition.__code__.co_filename).parent / "__pycache__" / f"numba-{SOURCE_HASH}"
     stem = Path(definition.__code__.co_filename).stem
     return any(folder.glob(f"{stem}.{definition.__qualname__}_*.nbi"))
-
-
-def on_disk(*dispatchers) -> bool:
-    """Whether each compiled function has a cache index on disk (it then loads, not compiles).
-
-    Reads numba's cache layout, which is not public API: if that changes, say True (the
-    only use is to warn of a long first compile).
-    """
-    try:
-        return all(os.path.exists(d._cache._cache_file._index_path) for d in dispatchers)
-    except AttributeError:
-        return True

@@ -72,13 +72,6 @@ def matvec_into(out, A, x):
         out[i] = s
 
 
-@kernel
-def matvec(A, x):
-    out = np.empty(A.shape[0])
-    matvec_into(out, A, x)
-    return out
-
-
 @kernel(allocates=False)
 def copy_into(out, A):
     for i in range(A.shape[0]):
@@ -199,13 +192,7 @@ def lyapunov(Acl, Q):
 @kernel(allocates=False)
 def input_weight_into(S, R2inv_Bt, B, R2inv):
     """S = B R2^-1 B^T (2.10) and R2^-1 B^T."""
-    n, m = B.shape
-    for i in range(m):
-        for j in range(n):
-            acc = 0.0
-            for p in range(m):
-                acc += R2inv[i, p] * B[j, p]
-            R2inv_Bt[i, j] = acc
+    matmul_into(R2inv_Bt, R2inv, B.T)
     matmul_into(S, B, R2inv_Bt)
 
 
@@ -243,9 +230,6 @@ def care_relative_residual(P, A, S, R1):
 def is_positive_definite_into(M, L):
     """Cholesky into L: True iff the symmetric part of M is positive definite."""
     n = M.shape[0]
-    for a in range(n):
-        for b in range(n):
-            L[a, b] = 0.0
     for j in range(n):
         d = M[j, j]
         for k in range(j):
@@ -259,11 +243,6 @@ def is_positive_definite_into(M, L):
                 s -= L[i, k] * L[j, k]
             L[i, j] = s / L[j, j]
     return True
-
-
-@kernel
-def is_positive_definite(M):
-    return is_positive_definite_into(M, np.empty(M.shape))
 
 
 @kernel(inline=True)
@@ -336,12 +315,7 @@ def _riccati_rhs_into(out, P, A, S, R1, PS):
     The rate of a symmetric P is symmetric: the upper triangle is computed and mirrored.
     """
     n = P.shape[0]
-    for i in range(n):
-        for j in range(n):
-            acc = 0.0
-            for k in range(n):
-                acc += P[i, k] * S[k, j]
-            PS[i, j] = acc
+    matmul_into(PS, P, S)
     for i in range(n):
         for j in range(i, n):
             acc = R1[i, j]
@@ -368,7 +342,12 @@ def spectral_radius_bound_into(M, X, X2):
     [[0, 1], [-w^2, 0]] ||M|| is w^2 but M^8 = w^8 I gives 2^(1/16) w (the Frobenius
     norm of I_n contributes at most n^(1/16)).
     """
-    s = frobenius(M)
+    return _gelfand_bound_into(M, frobenius(M), X, X2)
+
+
+@kernel(allocates=False)
+def _gelfand_bound_into(M, s, X, X2):
+    """:func:`spectral_radius_bound_into` given s = ||M||_F."""
     if not s > 0.0 or not math.isfinite(s):
         return s
     n = M.shape[0]
@@ -396,17 +375,13 @@ def rk4_substeps_into(M, dt, stable_step, X, X2):
     """
     # ||M||_F bounds the Gelfand bound from above: where it already allows one step (with a
     # margin for rounding), the bound's three products are not needed.
-    if 2.0 * frobenius(M) * dt <= stable_step * (1.0 - 1e-12):
+    norm = frobenius(M)
+    if 2.0 * norm * dt <= stable_step * (1.0 - 1e-12):
         return 1
-    rate = 2.0 * spectral_radius_bound_into(M, X, X2)
+    rate = 2.0 * _gelfand_bound_into(M, norm, X, X2)
     if not math.isfinite(rate):
         return 1
     return max(1, int(math.ceil(rate * dt / stable_step)))
-
-
-@kernel
-def rk4_substeps(M, dt, stable_step):
-    return rk4_substeps_into(M, dt, stable_step, np.empty(M.shape), np.empty(M.shape))
 
 
 @kernel(allocates=False)
@@ -445,20 +420,14 @@ def riccati_rk4_into(P, A, S, R1, dt, n_sub, Y, PS, k, acc):
 
 
 @kernel
-def riccati_rk4(P, A, S, R1, dt, n_sub):
-    """RK4 of the forward Riccati equation (2.46) over dt in ``n_sub`` steps, A and S frozen
-    (:func:`riccati_rk4_into` on a copy of P)."""
-    out = P.copy()
-    riccati_rk4_into(out, A, S, R1, dt, n_sub, np.empty(P.shape), np.empty(P.shape),
-                     np.empty(P.shape), np.empty(P.shape))
-    return out
-
-
-@kernel
 def fpre_rk4(P, A, S, R1, dt, stable_step):
     """RK4 of the forward Riccati equation (2.46) over dt, A and S frozen, sub-stepped
-    (:func:`rk4_substeps`)."""
-    return riccati_rk4(P, A, S, R1, dt, rk4_substeps(A - matmul(S, P), dt, stable_step))
+    (:func:`rk4_substeps_into`), on a copy of P."""
+    out = P.copy()
+    e = np.empty
+    n_sub = rk4_substeps_into(A - matmul(S, P), dt, stable_step, e(P.shape), e(P.shape))
+    riccati_rk4_into(out, A, S, R1, dt, n_sub, e(P.shape), e(P.shape), e(P.shape), e(P.shape))
+    return out
 
 
 @kernel(allocates=False)
@@ -500,20 +469,25 @@ def rk4_linear(M, c, x, dt):
 
 # ---- the tracking laws' terms -----------------------------------------------------------
 
-@kernel(allocates=False)
-def tracking_terms_into(K, S, R2inv_Bt, M, Dd, c, A, B, D1, P, R2inv, W, r, d):
-    """K = -R2^-1 B^T P (5.59), S = B R2^-1 B^T and R2^-1 B^T, M = A^T - P S and
-    c = W r - P D1 d, the g-equation's matrix and input (4.27), (6.11); Dd: work space."""
-    input_weight_into(S, R2inv_Bt, B, R2inv)
-    n, m = B.shape
+@kernel(inline=True)
+def _gain_and_g_matrix_into(K, M, A, S, R2inv_Bt, P):
+    """K = -R2^-1 B^T P (5.59) and M = A^T - P S, the g-equation's matrix (4.27)."""
     matmul_into(K, R2inv_Bt, P)
-    for i in range(m):
-        for j in range(n):
+    for i in range(K.shape[0]):
+        for j in range(K.shape[1]):
             K[i, j] = -K[i, j]
     matmul_into(M, P, S)
-    for i in range(n):
-        for j in range(n):
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
             M[i, j] = A[j, i] - M[i, j]
+
+
+@kernel(allocates=False)
+def tracking_terms_into(K, M, Dd, c, A, S, R2inv_Bt, D1, P, W, r, d):
+    """K and M of :func:`_gain_and_g_matrix_into` and c = W r - P D1 d, the g-equation's
+    input (4.27), (6.11), from S and R2^-1 B^T of :func:`input_weight_into`; Dd: work space."""
+    _gain_and_g_matrix_into(K, M, A, S, R2inv_Bt, P)
+    n = A.shape[0]
     matvec_into(Dd, D1, d)
     for i in range(n):
         s, t = 0.0, 0.0
@@ -525,28 +499,20 @@ def tracking_terms_into(K, S, R2inv_Bt, M, Dd, c, A, B, D1, P, R2inv, W, r, d):
 
 
 @kernel(allocates=False)
-def sdre_gains_into(K, Kr, Kd, A, S, R2inv_Bt, D1, P, W, M, U, PD1, rhs, sol, G):
+def sdre_gains_into(K, Kr, Kd, A, S, R2inv_Bt, D1, P, W, M, U, rhs, sol, G):
     """K, Kr, Kd of (5.59)-(5.61): K = -R2^-1 B^T P, Kr = -R2^-1 B^T M^-1 W,
     Kd = R2^-1 B^T M^-1 P D1 with M = A^T - P S (S and R2^-1 B^T from :func:`input_weight`);
-    M, U (n x n), PD1 (n x p), rhs, sol (n x (nr + p)), G (m x (nr + p)): work space."""
+    M, U (n x n), rhs, sol (n x (nr + p)), G (m x (nr + p)): work space."""
     n, nw, m = A.shape[0], W.shape[1], K.shape[0]
-    matmul_into(M, P, S)
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = A[j, i] - M[i, j]
+    _gain_and_g_matrix_into(K, M, A, S, R2inv_Bt, P)
     # M^-1 [W, P D1] in one factorisation; a singular M gives non-finite gains.
-    matmul_into(PD1, P, D1)
+    matmul_into(rhs[:, nw:], P, D1)
     for i in range(n):
         for j in range(nw):
             rhs[i, j] = W[i, j]
-        for j in range(PD1.shape[1]):
-            rhs[i, nw + j] = PD1[i, j]
     solve_into(sol, U, M, rhs)
     matmul_into(G, R2inv_Bt, sol)
-    matmul_into(K, R2inv_Bt, P)
     for i in range(m):
-        for j in range(n):
-            K[i, j] = -K[i, j]
         for j in range(nw):
             Kr[i, j] = -G[i, j]
         for j in range(Kd.shape[1]):
@@ -560,5 +526,5 @@ def sdre_gains(A, S, R2inv_Bt, D1, P, W):
     K, Kr, Kd = np.empty((m, n)), np.empty((m, nw)), np.empty((m, p))
     c = nw + p
     sdre_gains_into(K, Kr, Kd, A, S, R2inv_Bt, D1, P, W, np.empty((n, n)), np.empty((n, n)),
-                    np.empty((n, p)), np.empty((n, c)), np.empty((n, c)), np.empty((m, c)))
+                    np.empty((n, c)), np.empty((n, c)), np.empty((m, c)))
     return K, Kr, Kd

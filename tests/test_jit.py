@@ -11,6 +11,11 @@ import pytest
 from flightfaux import jit
 
 
+def on_disk(dispatcher) -> bool:
+    """Whether a compiled function has its cache index on disk (numba's layout, not public API)."""
+    return os.path.exists(dispatcher._cache._cache_file._index_path)
+
+
 def scaled(a):
     """A definition: its part SCALE is bound by compose."""
     return SCALE(a) + 1.0  # noqa: F821
@@ -67,7 +72,7 @@ def test_the_package_cache_is_kept_per_version_of_the_sources():
     assert not any(n.startswith("kernels.matmul-") for n in os.listdir(here))
     # A function outside the package keeps numba's usual place.
     twice(np.zeros(1))
-    assert jit.on_disk(twice)
+    assert on_disk(twice)
     assert "numba-" not in twice._cache._cache_file._index_path
 
 
@@ -98,6 +103,6 @@ def test_on_disk_tells_a_compiled_function_from_one_still_to_compile(tmp_path, m
     monkeypatch.syspath_prepend(str(tmp_path))
     import tiny_kernel
 
-    assert not jit.on_disk(tiny_kernel.twice)  # nothing compiled in this fresh folder yet
+    assert not on_disk(tiny_kernel.twice)  # nothing compiled in this fresh folder yet
     assert tiny_kernel.twice(1.5) == 3.0
-    assert jit.on_disk(tiny_kernel.twice)
+    assert on_disk(tiny_kernel.twice)

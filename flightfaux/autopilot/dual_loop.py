@@ -191,7 +191,7 @@ def inner_inputs(link, y, r, du_outer):
     v w p q r] and d_in = [gravity (7.25); u_ref]."""
     r_in, d_in = link.r_in, link.d_in
     r_in[0] = r[AIRSPEED] * math.cos(y[_ALPHA]) * math.cos(y[_BETA])
-    for i in range(5):
+    for i in range(INNER_FF - OUTER_FF):
         r_in[1 + i] = r[OUTER_FF + i] + du_outer[i]
     eom.gravity_body_into(d_in, link.g_mps2, y[_PHI], y[_THETA])
     for i in range(AIRSPEED - INNER_FF):

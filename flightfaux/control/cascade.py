@@ -12,8 +12,9 @@ The step is written once, :func:`cascade_step`, over its parts:
     REPORT(diag, outer law, inner law, r_in, saturated)
 
 ``y`` is the plant's measurement, ``r`` the reference the link knows how to read.
-:meth:`Cascade.kernel` binds the parts to compiled kernels (the loops' laws on their
-models' compiled matrices); with ``compiled=False`` the policy runs the same
+The constructor binds the parts to compiled kernels (the loops' laws on their models'
+compiled matrices; :meth:`Cascade.kernels` hands them to the loop); with ``compiled=False``
+the policy runs the same
 definition with its two :class:`Tracking` policies called from Python.  A test flies
 both and holds them to round-off.
 """
@@ -173,10 +174,6 @@ class Cascade(Policy):
                                       CompiledLoop(self.inner.state, np.zeros(0)),
                                       self.link.state, diag)
 
-    @property
-    def laws(self):
-        return (*self.outer.laws, *self.inner.laws)
-
     def __call__(self, obs: Observation) -> np.ndarray:
         u, status = self._step(self.state, obs.k, obs.t, obs.y, obs.r, obs.d)
         while status != OK:
@@ -187,12 +184,7 @@ class Cascade(Policy):
     def resolve(self, status: int, t: float) -> None:
         """After a step returned ``status``: give the loop that asked its P (the step is then
         taken again), or raise RiccatiError for one that escaped."""
-        loop = (self.outer, self.inner)[status // LOOP_STATUS - 1]
-        if status % LOOP_STATUS == tracking.NEED_P:
-            loop.resolve(t)
-        else:
-            loop.check(status % LOOP_STATUS, t)
-            raise AssertionError(f"cascade status {status} is not a law's")  # pragma: no cover
+        (self.outer, self.inner)[status // LOOP_STATUS - 1].resolve(status % LOOP_STATUS, t)
 
     def diagnostics(self) -> dict[str, float]:
         return dict(zip(self.diagnostic_names, self.state.diag.tolist()))

@@ -97,14 +97,14 @@ class RiccatiLaw:
         return self.P
 
     def advance(self, P_next: np.ndarray, finite: bool | None = None) -> None:
-        """Take the FPRE solution of the next step; ``finite``: what the caller (a compiled
-        step) found when it checked, None to check here."""
+        """Take the FPRE solution of the next step; ``finite``: what the caller found when it
+        checked, None to check here."""
         if not (np.all(np.isfinite(P_next)) if finite is None else finite):
             raise riccati.RiccatiError("forward Riccati solution is no longer finite (finite escape)")
         self.P = P_next
 
     def accept(self, P: np.ndarray) -> None:
-        """Take an SDRE solution the caller solved and certified (a compiled step)."""
+        """Take an SDRE solution the caller solved and certified."""
         self.P = P
         self.stats.solves += 1
 

@@ -60,14 +60,13 @@ def _blocks(n: int, m: int, nr: int, p: int):
             ("u", m, 1), ("um1", m, 1), ("um2", m, 1),
             *((f"nn{i}", n, n) for i in range(1, 7)), *((f"v{i}", n, 1) for i in range(1, 5)),
             ("col", n, 1), ("lyap", nn, nn), ("lyap_lu", nn, nn), ("lyap_rhs", nn, 1),
-            ("lyap_sol", nn, 1), ("gains_rhs", n, c), ("gains_sol", n, c), ("gains_G", m, c),
-            ("PD1", n, p))
+            ("lyap_sol", nn, 1), ("gains_rhs", n, c), ("gains_sol", n, c), ("gains_G", m, c))
 
 
 BLOCKS = tuple(name for name, _, _ in _blocks(1, 1, 1, 1))
 (P_, G_, K_, KR_, KD_, SP_, SG_, SK_, SKR_, SKD_, W_, V_, R2INV_, A_, B_, S_, RBT_, M_, C_, DD_,
  GW_, U_, UM1_, UM2_, NN1_, NN2_, NN3_, NN4_, NN5_, NN6_, V1_, V2_, V3_, V4_, COL_, LYAP_,
- LYAP_LU_, LYAP_RHS_, LYAP_SOL_, GAINS_RHS_, GAINS_SOL_, GAINS_G_, PD1_) = range(len(BLOCKS))
+ LYAP_LU_, LYAP_RHS_, LYAP_SOL_, GAINS_RHS_, GAINS_SOL_, GAINS_G_) = range(len(BLOCKS))
 
 
 class LoopState(NamedTuple):
@@ -143,12 +142,12 @@ def law_step(s, A, B, D1, x, r, d, k):
         _zero(u)
         return NEED_P
     S, RBt, P = mat(s, S_), mat(s, RBT_), mat(s, SP_)
+    if f[LAW] == SDRE and f[HAS_GAINS] == 1 and k % f[EVERY] != 0:
+        _gains_times(u, mat(s, K_), mat(s, KR_), mat(s, KD_), x, r, d, vec(s, UM1_),
+                     vec(s, UM2_))
+        return OK
+    kernels.input_weight_into(S, RBt, B, mat(s, R2INV_))
     if f[LAW] == SDRE:
-        if f[HAS_GAINS] == 1 and k % f[EVERY] != 0:
-            _gains_times(u, mat(s, K_), mat(s, KR_), mat(s, KD_), x, r, d, vec(s, UM1_),
-                         vec(s, UM2_))
-            return OK
-        kernels.input_weight_into(S, RBt, B, mat(s, R2INV_))
         kernels.copy_into(P, mat(s, P_))
         if f[P_GIVEN] == 0:
             _, ok = kernels.care_newton_into(
@@ -160,21 +159,20 @@ def law_step(s, A, B, D1, x, r, d, k):
                 return NEED_P
         K, Kr, Kd = mat(s, SK_), mat(s, SKR_), mat(s, SKD_)
         kernels.sdre_gains_into(K, Kr, Kd, A, S, RBt, D1, P, mat(s, W_), mat(s, M_),
-                                mat(s, NN1_), mat(s, PD1_), mat(s, GAINS_RHS_),
+                                mat(s, NN1_), mat(s, GAINS_RHS_),
                                 mat(s, GAINS_SOL_), mat(s, GAINS_G_))
         f[STAGED] = 1
         _gains_times(u, K, Kr, Kd, x, r, d, vec(s, UM1_), vec(s, UM2_))
         return OK
-    K, M, c, g = mat(s, SK_), mat(s, M_), vec(s, C_), vec(s, GW_)
+    K, M, c = mat(s, SK_), mat(s, M_), vec(s, C_)
     P_now = mat(s, P_)
-    kernels.tracking_terms_into(K, S, RBt, M, vec(s, DD_), c, A, B, D1, P_now, mat(s, R2INV_),
-                                mat(s, W_), r, d)
+    kernels.tracking_terms_into(K, M, vec(s, DD_), c, A, S, RBt, D1, P_now, mat(s, W_), r, d)
     if f[HAS_G] == 1:
-        kernels.copy_into(mat(s, GW_), mat(s, G_))
+        g = vec(s, G_)
     else:  # the g-equation's steady state at the first point (7.58)-(7.59)
+        g = vec(s, GW_)
         col = mat(s, COL_)
-        kernels.copy_into(col, mat(s, C_))
-        kernels.solve_into(col, mat(s, NN1_), M, col)
+        kernels.solve_into(col, mat(s, NN1_), M, mat(s, C_))
         for i in range(g.size):
             g[i] = -col[i, 0]
     um1 = vec(s, UM1_)
@@ -279,27 +277,25 @@ class Tracking(Policy):
             block(self.state, G_)[:, 0] = self.g0
             self.state.flags[HAS_G] = 1
 
-    @property
-    def laws(self) -> tuple[RiccatiLaw, ...]:
-        return (self.law,)
-
     def __call__(self, obs: Observation) -> np.ndarray:
         m, t, x = self.model, obs.t, _f64(obs.x)
         r = np.zeros(self.W.shape[1]) if obs.r is None else _f64(obs.r)
         d = np.zeros(m.p) if obs.d is None else _f64(obs.d)
         A, B, D1 = (_f64(M) for M in m.matrices(x, t, obs.w))
-        while True:
+        status = law_step(self.state, A, B, D1, x, r, d, obs.k)
+        while status != OK:
+            self.resolve(status, t)
             status = law_step(self.state, A, B, D1, x, r, d, obs.k)
-            if status != NEED_P:
-                break
-            self.resolve(t)
-        self.check(status, t)
         law_commit(self.state)
         return block(self.state, U_)[:, 0].copy()  # the next step overwrites the loop's own
 
-    def resolve(self, t: float) -> None:
-        """Solve the CARE at the last step's A, B from scratch and give the loop that P (or keep
-        the last good one where there is none: :meth:`RiccatiLaw.solve`); then step again."""
+    def resolve(self, status: int, t: float) -> None:
+        """After a step returned ``status``: for NEED_P solve the CARE at that step's A, B from
+        scratch and give the loop that P (or keep the last good one where there is none:
+        :meth:`RiccatiLaw.solve`), and the step is taken again; an escape raises RiccatiError."""
+        if status != NEED_P:
+            self.check(status, t)
+            raise AssertionError(f"law status {status} is not one to mend")  # pragma: no cover
         s, law = self.state, self.law
         law.P = block(s, P_).copy() if s.flags[HAS_P] else None
         failures = law.stats.failures

@@ -192,9 +192,9 @@ class PseudoLinearModel:
         compiled ``kernel`` in one call where there is one."""
         if self.kernel is None or self.is_discrete:
             return self.A(x, t, w), self.B(x, t, w), self.D1(x, t, w)
+        x, t, *w = self._args(x, t, w)
         matrices, constants = self.kernel
-        w = np.zeros(0) if w is None else np.asarray(w, dtype=float)
-        return matrices(np.ascontiguousarray(x, dtype=float), w, constants)
+        return matrices(np.ascontiguousarray(x), w[0] if w else np.zeros(0), constants)
 
     def C(self, x) -> np.ndarray:
         if self.measurement is None:

@@ -168,16 +168,10 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         xdot[3:] += d[3:]
         return xdot
 
-    last: dict = {}
     k = sdc_constants(params, rho_kgpm3)
 
     def matrices(x):
-        # A, B and (through D1) B again are asked for at one state each step: build them once.
-        key = np.asarray(x, dtype=float).tobytes()
-        if key not in last:
-            last.clear()
-            last[key] = inner_sdc(k, checked_state(x))
-        return last[key]
+        return inner_sdc(k, checked_state(x))
 
     return PseudoLinearModel(
         name="tactical_uav_inner", f=f,
