@@ -16,7 +16,7 @@ from pathlib import Path
 
 from flightfaux.autopilot.dual_loop import Weights
 from flightfaux.scenarios import Scenario
-from flightfaux.scenarios.build import FlightSetup, build
+from flightfaux.scenarios.build import FlightSetup, build, failure_text
 from flightfaux.sim.loop import Result, run
 from flightfaux.sim.sink import Sink, SinkSet
 from flightfaux.telemetry.files import CsvSink, SummarySink
@@ -63,7 +63,7 @@ def flight_summary(setup: FlightSetup, result: Result) -> dict:
         "severity": a.severity if a.kind == "turbulent" else None, "seed": a.seed,
         "duration_s": f.duration_s, "flown_s": flown_s, "settle_s": s.settle_s,
         "gain_update_hz": c.gain_update_hz, "completed": result.completed,
-        "failure": setup.failure_text(result),
+        "failure": failure_text(result, dt),
         **setup.monitor.summary(), **s.maneuver.metrics(setup.monitor),
         "riccati_failures": float(setup.policy.failures),
         "wall_time_s": wall, "realtime_factor": flown_s / wall if wall > 0 else None,

@@ -27,13 +27,12 @@ import numpy as np
 
 from flightfaux import kernels
 from flightfaux.control import tracking
-from flightfaux.control.policy import Observation, Policy
+from flightfaux.control.policy import OK, POLICY_STATUS, Observation, Policy
 from flightfaux.control.tracking import Tracking, law_commit, law_step
 from flightfaux.jit import compose, kernel
 
-OK = 0
 #: status = LOOP_STATUS * (1 + loop) + the law's status, loop 0 outer, 1 inner
-LOOP_STATUS = 100
+LOOP_STATUS = POLICY_STATUS
 
 
 class CascadeState(NamedTuple):

@@ -16,6 +16,11 @@ import numpy as np
 from flightfaux import kernels, riccati
 from flightfaux.control.gains import RiccatiLaw
 
+#: A compiled step's status: 0 goes on; a policy's own statuses are POLICY_STATUS and up
+#: (below it they are the plant's), and :meth:`Policy.resolve` mends or raises on them.
+OK = 0
+POLICY_STATUS = 100
+
 
 @dataclass(frozen=True)
 class Observation:

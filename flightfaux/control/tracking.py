@@ -33,15 +33,15 @@ import numpy as np
 
 from flightfaux import kernels, riccati
 from flightfaux.control.gains import RiccatiLaw
-from flightfaux.control.policy import Observation, Policy
+from flightfaux.control.policy import OK, Observation, Policy
 from flightfaux.jit import kernel
 from flightfaux.models.base import PseudoLinearModel
 from flightfaux.riccati import RiccatiError
 
 LAWS = {"sdre": 0, "fpre": 1}
-SDRE, FPRE = LAWS["sdre"], LAWS["fpre"]
+SDRE = LAWS["sdre"]  # f[LAW] is SDRE or not (FPRE)
 # What law_step returns besides u.
-OK, NEED_P, P_ESCAPED, G_ESCAPED = 0, 1, 2, 3
+NEED_P, P_ESCAPED, G_ESCAPED = 1, 2, 3
 # LoopState.flags: the law, the gain period, whether P, g, gains exist, how P was last given,
 # the solutions and failures so far, whether a step is staged.
 LAW, EVERY, HAS_P, HAS_G, HAS_GAINS, P_GIVEN, SOLVES, FAILURES, STAGED = range(9)

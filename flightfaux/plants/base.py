@@ -21,10 +21,20 @@ Statuses from 1 to 99 are the plant's; :meth:`failure` says what one means.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
 
 OK = 0
 #: A status of the plant's: some points of a batch left it, the others go on.
 POINTS_LEFT = 99
+
+
+class Observed(NamedTuple):
+    """What a plant's :meth:`Plant.observe` gives the loop."""
+
+    y: np.ndarray
+    x: np.ndarray | None  # None where the policy may not see the state
 
 
 class Plant:
@@ -53,8 +63,8 @@ class Plant:
     def restore(self, snapshot) -> None:
         raise NotImplementedError(f"{type(self).__name__} must implement restore")
 
-    def failure(self, status: int, k: int) -> str:
-        """What ``status`` (from :meth:`check`, :meth:`apply` or :meth:`push`) at step k means."""
+    def failure(self, status: int) -> str:
+        """What ``status`` (from :meth:`check`, :meth:`apply` or :meth:`push`) means."""
         return f"plant status {status}"
 
     def stop(self, k: int, reason: str) -> None:

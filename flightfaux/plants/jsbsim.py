@@ -37,8 +37,7 @@ import numpy as np
 from flightfaux.jit import kernel
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.models.tactical_uav.state import STATE_NAMES, STATE_SIZE, StateIndex
-from flightfaux.plants.base import OK, Plant
-from flightfaux.plants.model import Observed
+from flightfaux.plants.base import OK, Observed, Plant
 
 MODEL_NAME = "tactical_uav"
 FT_M = 0.3048
@@ -141,6 +140,7 @@ class AircraftState(NamedTuple):
     hi: np.ndarray
     command_scale: np.ndarray  # SI input to JSBSim's normalised command
     command: np.ndarray      # the commands to write, normalised
+    applied: np.ndarray      # the last input applied, SI
     stall_mps: float
     departure_bank_rad: float
 
@@ -185,8 +185,9 @@ def check(s, y):
 
 @kernel(inline=True)
 def apply(s, u, d):
-    """The input within the limits, and JSBSim's normalised commands for it."""
-    applied = np.empty(u.size)
+    """The input within the limits (the state's own array: the next step overwrites it), and
+    JSBSim's normalised commands for it."""
+    applied = s.applied
     for i in range(u.size):
         applied[i] = np.minimum(np.maximum(u[i], s.lo[i]), s.hi[i])  # NaN stays NaN
         s.command[i] = applied[i] * s.command_scale[i]
@@ -240,6 +241,7 @@ class JSBSimAircraft(Plant):
             psi=np.array([self._psi0_rad]), y=np.zeros(STATE_SIZE),
             lo=np.array(uav.controls_min), hi=np.array(uav.controls_max),
             command_scale=1.0 / uav.controls_max, command=np.zeros(len(_COMMAND_PROPERTIES)),
+            applied=np.zeros(len(_COMMAND_PROPERTIES)),
             stall_mps=uav.stall_speed_mps, departure_bank_rad=DEPARTURE_BANK_RAD)
         self.trim_point: TrimPoint | None = None
         self._turbulence: tuple[str, int] | None = None
@@ -341,14 +343,15 @@ class JSBSimAircraft(Plant):
     def apply(self, u, d=None):
         """Take [da_rad, de_rad, dr_rad, thrust_n], clipped to the limits, for the next step;
         returns what is applied (and OK)."""
-        return apply(self.state, np.asarray(u, dtype=float), d)
+        applied, status = apply(self.state, np.asarray(u, dtype=float), d)
+        return applied.copy(), status
 
     def advance(self) -> None:
         """JSBSim runs one step of dt_s with the inputs last applied."""
         if self.push() != OK:
             raise RuntimeError("JSBSim stopped the simulation (fdm.run() returned False)")
 
-    def failure(self, status: int, k: int) -> str:
+    def failure(self, status: int) -> str:
         y = self.state.y
         return {NOT_FINITE: "state is not finite",
                 CRASHED: f"crashed (h = {y[StateIndex.h_m]:.1f} m)",
@@ -356,7 +359,7 @@ class JSBSimAircraft(Plant):
                           f"{math.degrees(DEPARTURE_BANK_RAD):.0f} deg)",
                 STALLED: f"stalled (airspeed {y[StateIndex.airspeed_mps]:.1f} m/s < "
                          f"{self.params.stall_speed_mps:g} m/s)",
-                STOPPED: "JSBSim stopped the simulation"}.get(status, super().failure(status, k))
+                STOPPED: "JSBSim stopped the simulation"}.get(status, super().failure(status))
 
     def kernels(self):
         return observe, check, apply, self.state
@@ -375,7 +378,8 @@ class JSBSimAircraft(Plant):
 
     def run_block(self, step, parts, k0: int, k1: int) -> tuple[int, int]:
         """:meth:`Plant.run_block` with the I/O written out: this is the flight's inner loop."""
-        getters, setters, run = self._getters, self._setters, self._fdm.run
+        getters, run = self._getters, self._fdm.run
+        set_aileron, set_elevator, set_rudder, set_throttle = self._setters
         raw = memoryview(self.state.raw)  # item by item, faster than raw[:] = [...]
         command, dt = self.state.command, self.dt_s
         for k in range(k0, k1):
@@ -384,8 +388,11 @@ class JSBSimAircraft(Plant):
             status = step(k, k * dt, parts)
             if status:
                 return k, status
-            for set_value, value in zip(setters, command.tolist()):
-                set_value(value)
+            aileron, elevator, rudder, throttle = command.tolist()  # the order of _COMMAND_PROPERTIES
+            set_aileron(aileron)
+            set_elevator(elevator)
+            set_rudder(rudder)
+            set_throttle(throttle)
             if not run():
                 return k + 1, STOPPED
         return k1, OK

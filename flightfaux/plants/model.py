@@ -19,16 +19,12 @@ from typing import NamedTuple
 import numpy as np
 
 from flightfaux.models.base import PseudoLinearModel
-from flightfaux.plants.base import OK, POINTS_LEFT, Plant
+from flightfaux.plants.base import OK, POINTS_LEFT, Observed, Plant
 from flightfaux.stacked import matvec
 
-#: Statuses: every point has left (the last one's reason is its failure).
+#: Statuses: every point has left (:meth:`ModelPlant.failure` gives the reason of the
+#: highest-numbered point that failed).
 ALL_LEFT = 1
-
-
-class Observed(NamedTuple):
-    y: np.ndarray
-    x: np.ndarray | None  # None where the policy may not see the state
 
 
 class Point(NamedTuple):
@@ -57,9 +53,9 @@ class ModelPlant(Plant):
         self.truth, self.x0, self.dt_s = truth, x0, float(dt)
         self.measure = measure or (lambda s: matvec(truth.C(s), s))
         self.full_state, self.divergence = full_state, divergence
+        self._diverged = f"state diverged (|x| > {divergence:g})"
         self.batched = x0.ndim == 2
         self.size = x0.shape[0] if self.batched else 1
-        self.names = tuple(truth.state_names)
         self.reset()
 
     def reset(self) -> None:
@@ -96,19 +92,25 @@ class ModelPlant(Plant):
 
     def push(self) -> int:
         self.advance()
-        for bad, why in ((lambda x: ~np.all(np.isfinite(x), axis=-1), "state is not finite"),
-                         (lambda x: np.max(np.abs(x), axis=-1) > self.divergence,
-                          f"state diverged (|x| > {self.divergence:g})")):
-            mask = np.atleast_1d(bad(self.x))
-            if mask.any():
-                self._leave(mask, self.k, why)
-                if not self.live.size:
-                    return ALL_LEFT
-                self.x = self.x[~mask]
+        bad = ~np.all(np.isfinite(self.x), axis=-1)
+        if bad.any() and self._drop(bad, "state is not finite"):
+            return ALL_LEFT
+        bad = np.max(np.abs(self.x), axis=-1) > self.divergence
+        if bad.any() and self._drop(bad, self._diverged):
+            return ALL_LEFT
         if self._left:
             self._left = False
             return POINTS_LEFT
         return OK
+
+    def _drop(self, bad, why: str) -> bool:
+        """The points flagged in ``bad`` leave after this step; True when none is left."""
+        bad = np.atleast_1d(bad)
+        self._leave(bad, self.k, why)
+        if not self.live.size:
+            return True
+        self.x = self.x[~bad]
+        return False
 
     def _leave(self, bad, k: int, why: str) -> None:
         """End the points flagged in ``bad`` (over the live ones) after k steps."""
@@ -130,7 +132,7 @@ class ModelPlant(Plant):
         if self.live.size:
             self._leave(np.ones(self.live.size, dtype=bool), k, why)
 
-    def failure(self, status: int, k: int) -> str:
+    def failure(self, status: int) -> str:
         return next(f for f in reversed(self._failures) if f is not None)
 
     def points(self) -> list[Point]:

@@ -12,7 +12,7 @@ from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.plants.jsbsim import JSBSimAircraft
 from flightfaux.scenarios.metrics import FlightMonitor
 from flightfaux.scenarios.schema import CONTROL_HZ, Scenario
-from flightfaux.sim.loop import BLOCK_STEPS, Result
+from flightfaux.sim.loop import Result
 from flightfaux.sim.references import TableReference
 from flightfaux.sim.rows import RowRecorder
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
@@ -32,9 +32,6 @@ class FlightSetup:
     every: int      # control steps per telemetry row
     meta: dict      # what the sinks are opened with
     weights: Weights
-
-    def failure_text(self, result: Result) -> str | None:
-        return failure_text(result, self.plant.dt_s)
 
 
 def failure_text(result: Result, dt_s: float) -> str | None:
@@ -71,8 +68,7 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
     policy = dual_loop.autopilot(c.kind, uav, rho, dt, update_every=update_every,
                                  weights=weights, compiled=compiled)
     recorder = RowRecorder(FLIGHT_COLUMNS, measurement=plant.names, reference=reference.names,
-                           inputs=plant.input_names, diagnostics=policy.diagnostic_names,
-                           block_steps=BLOCK_STEPS)
+                           inputs=plant.input_names, diagnostics=policy.diagnostic_names)
     monitor = FlightMonitor(FLIGHT_COLUMNS, dt, scenario.settle_s, commands.events,
                             lambda result: failure_text(result, dt))
     meta = {

@@ -15,14 +15,12 @@ from typing import Union
 
 import msgspec
 
-from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.scenarios import maneuvers
-from flightfaux.scenarios.maneuvers.base import Maneuver, ScenarioError
+from flightfaux.scenarios.maneuvers.base import UAV, Maneuver, ScenarioError
 
 CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
 SEVERITIES = ("light", "moderate", "severe")
 DEFAULT_MANEUVER = "coordinated-turn"
-UAV = TacticalUAV()
 
 
 class Section(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
@@ -108,7 +106,7 @@ def validate(s: Scenario) -> None:
     """Refuse what the aircraft cannot fly or the program cannot honour; one line naming the key."""
     w = s.name
     f, a, c = s.flight, s.atmosphere, s.controller
-    for section in (f, a, c):
+    for section in (f, s.maneuver, a, c):
         for key in section.__struct_fields__:
             value = getattr(section, key)
             _check(not isinstance(value, float) or math.isfinite(value), w,

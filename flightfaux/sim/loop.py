@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flightfaux.control.policy import Observation
+from flightfaux.control.policy import POLICY_STATUS, Observation
 from flightfaux.jit import compose, entry
 from flightfaux.plants.base import OK, POINTS_LEFT, Plant
 from flightfaux.riccati import RiccatiError
@@ -37,7 +37,6 @@ from flightfaux.sim import signals
 from flightfaux.sim.parts import structure
 from flightfaux.sim.sink import SinkSet
 
-POLICY_STATUS = 100
 BLOCK_STEPS = 600  # steps between hand-overs to the sinks (5 s of flight at 120 Hz)
 
 
@@ -110,19 +109,17 @@ def compiled_step(plant: Plant, policy, reference, recorder):
 
 @dataclass
 class Result:
-    """How a run ended: the steps recorded, and if it stopped early, at which step and why.
+    """How a run ended: if it stopped early, at which step and why; its wall time.
 
     ``cause`` is "plant" (a status of the plant's: crash, departure, divergence),
     "riccati" (a RiccatiError) or "signal" (Ctrl-C, SIGTERM, SIGHUP); ``reason`` is the
     plant's, the solver's or the signal's own words.
     """
 
-    steps: int = 0
     stopped_at: int | None = None
     cause: str | None = None
     reason: str | None = None
     wall_s: float = 0.0
-    compiled: bool = False
 
     @property
     def completed(self) -> bool:
@@ -132,7 +129,7 @@ class Result:
 def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet | None = None,
         meta: dict | None = None, monitor=None, every: int = 1,
         summarise: Callable[[Result], dict] | None = None, compiled: bool | None = None,
-        block_steps: int = BLOCK_STEPS, batch_raises: bool = False) -> Result:
+        batch_raises: bool = False) -> Result:
     """Run ``steps`` control steps; hand the recorded rows to ``sinks`` as they are flown.
 
     ``recorder.take()`` gives each block's first step and rows (control rate, time in
@@ -152,43 +149,41 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
         raise ValueError("compiled=True, but a part has no compiled form")
     fn, parts = fused if fused is not None else (PLAIN, Parts(plant, reference, policy, recorder))
     sinks.open(meta or {})
-    result = Result(compiled=fused is not None)
+    result = Result()
     wall0 = time.perf_counter()
     k = 0
 
-    def stop(cause: str, reason: str, at: int) -> None:
-        result.cause, result.reason, result.stopped_at = cause, reason, at
+    def stop(cause: str, reason: str) -> None:
+        # The rows recorded are the steps taken, whatever ended the run.
+        result.cause, result.reason, result.stopped_at = cause, reason, recorder.count
         if cause != "plant":
-            plant.stop(at, reason)
+            plant.stop(recorder.count, reason)
 
     try:
         with signals.as_exceptions():
             while k < steps:
-                k, status = plant.run_block(fn, parts, k, min(steps, k + block_steps))
+                k, status = plant.run_block(fn, parts, k, min(steps, k + BLOCK_STEPS))
                 if status == POINTS_LEFT:
-                    kept = plant.take_kept()
-                    policy.select(kept)
-                    recorder.select(kept)
+                    policy.select(plant.take_kept())  # the recorder keeps every point's rows
                 elif status >= POLICY_STATUS:
                     policy.resolve(status, k * plant.dt_s)  # raises where it cannot mend
                 elif status != OK:
-                    stop("plant", plant.failure(status, k), k)
+                    stop("plant", plant.failure(status))
                     break
                 _hand_over(recorder, monitor, sinks, every)
     except RiccatiError as exc:
         if batch_raises:
             raise
-        stop("riccati", str(exc), recorder.count)
+        stop("riccati", str(exc))
     except signals.Stopped as exc:
-        stop("signal", exc.reason, recorder.count)
+        stop("signal", exc.reason)
     except SystemError as exc:
         if not signals.interrupt_in(exc):
             raise
-        stop("signal", "interrupted", recorder.count)
+        stop("signal", "interrupted")
     finally:
         with signals.deferred():
             _hand_over(recorder, monitor, sinks, every)
-            result.steps = recorder.count
             result.wall_s = time.perf_counter() - wall0
             for event in (monitor.end(result) if monitor is not None else ()):
                 sinks.event(*event)

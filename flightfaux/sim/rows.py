@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from flightfaux.jit import kernel
+from flightfaux.sim.loop import BLOCK_STEPS
 
 NEW_BLOCK, TOTAL = 0, 1  # RowState.count: rows in the current block, rows so far
 
@@ -52,8 +53,7 @@ def record(s, k, t, y, r, d, u, policy, plant):
 class RowRecorder:
     """Rows of ``columns``, each found among the names of y, r, u and the diagnostics."""
 
-    def __init__(self, columns, *, measurement, reference, inputs, diagnostics,
-                 block_steps: int):
+    def __init__(self, columns, *, measurement, reference, inputs, diagnostics):
         sources = [*measurement, *reference, *inputs, *diagnostics]
         place = {}
         for i, name in enumerate(sources):
@@ -63,7 +63,9 @@ class RowRecorder:
             raise ValueError(f"RowRecorder: no source for the columns {', '.join(missing)}")
         self.columns = tuple(columns)
         self.diagnostic_names = tuple(diagnostics)
-        self.state = RowState(np.zeros((block_steps, len(columns))),
+        # A block of the loop's rows between two hand-overs: the compiled record does not
+        # check bounds, so the capacity is the loop's own constant.
+        self.state = RowState(np.zeros((BLOCK_STEPS, len(columns))),
                               np.array([place[c] for c in columns], dtype=np.int64),
                               np.zeros(2, dtype=np.int64))
 
@@ -87,5 +89,3 @@ class RowRecorder:
         self.state.count[NEW_BLOCK] = 0
         return self.count - n, self.state.rows[:n].copy()
 
-    def select(self, keep) -> None:  # pragma: no cover - a flight is not a batch
-        raise NotImplementedError("RowRecorder records one run")

@@ -1,7 +1,7 @@
 """Ctrl-C, SIGTERM and SIGHUP end a run the same way: as an exception the loop catches.
 
-Inside :func:`as_exceptions` the three signals raise :class:`Stopped` (SIGINT stays
-Python's KeyboardInterrupt, which the loop treats alike); inside :func:`deferred`,
+Inside :func:`as_exceptions` the three signals raise :class:`Stopped` (a
+KeyboardInterrupt raised there by other code becomes Stopped too); inside :func:`deferred`,
 where a run writes what it flew, a signal is remembered and raised once the block is
 done, so that a second Ctrl-C cannot tear the files.  Only the main thread may set
 signal handlers; elsewhere (a Dask worker's thread) both are no-ops.
@@ -36,7 +36,7 @@ def _main_thread() -> bool:
 
 @contextmanager
 def as_exceptions():
-    """SIGTERM and SIGHUP raise Stopped, SIGINT KeyboardInterrupt-as-Stopped, in the block."""
+    """SIGINT, SIGTERM and SIGHUP raise Stopped in the block."""
     if not _main_thread():
         yield
         return

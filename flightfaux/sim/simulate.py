@@ -49,8 +49,6 @@ def simulate(truth: PseudoLinearModel, policy: Policy, x0, *, steps: int, dt: fl
     batch raises it (run the points one at a time to see which).  A batch records
     no diagnostics: the policy's are scalars of a whole step.
     """
-    if steps < 1:
-        raise ValueError(f"steps must be >= 1, got {steps}")
     plant = ModelPlant(truth, x0, dt=dt, measure=measure, full_state=full_state,
                        divergence=divergence)
     if plant.batched and not policy.batchable:

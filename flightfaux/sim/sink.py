@@ -9,7 +9,7 @@
 A sink may be handed several runs (the variants of a thesis example), each open ...
 close; finish() comes after the last one, so what the runs share (one Rerun
 recording) stays open between them.  Sinks only read.  A sink that fails must not
-stop the flight: the flight loop reports the sink's error once and carries on
+stop the run: :class:`SinkSet` reports the sink's error once and carries on
 without it.
 """
 

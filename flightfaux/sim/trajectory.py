@@ -109,9 +109,6 @@ class TrajectoryRecorder:
     def take(self):
         return None  # nothing streams to sinks: the Trajectories are the result
 
-    def select(self, keep) -> None:
-        """Rows already hold every point (NaN where one has left): nothing to drop."""
-
     def trajectories(self, plant) -> list[Trajectory]:
         n, m = len(self.state_names), len(self.input_names)
         count, size = self.count, self.size

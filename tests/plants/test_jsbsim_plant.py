@@ -290,4 +290,4 @@ def test_check_says_why_a_flight_cannot_go_on(index, value, status, words):
     y.y[index] = value
     ac.state.y[:] = y.y
     assert ac.check(y) == status
-    assert ac.failure(status, 0) == words
+    assert ac.failure(status) == words

@@ -10,6 +10,10 @@ import numpy as np
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
 
+#: The aircraft every scenario flies: its limits bound what a scenario may ask.
+UAV = TacticalUAV()
+
+
 class ScenarioError(ValueError):
     """A scenario that cannot be flown; the message is one line naming the key."""
 

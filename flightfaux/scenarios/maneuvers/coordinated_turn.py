@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
-from flightfaux.scenarios.maneuvers.base import Commands, Maneuver, ScenarioError
+from flightfaux.scenarios.maneuvers.base import UAV, Commands, Maneuver, ScenarioError
 from flightfaux.scenarios.maneuvers.registry import register
 
 ROLL_RATE_CMD_RADPS = math.radians(15.0)  # a gentle roll-in, well inside the aileron's authority
@@ -70,15 +70,14 @@ class CoordinatedTurn(Maneuver, tag="coordinated-turn"):
         return 1.0 if self.direction == "right" else -1.0
 
     def bank_deg(self, scenario) -> float:
-        return math.degrees(turn_bank_rad(TacticalUAV(), scenario.flight.airspeed_mps,
-                                          self.radius_m))
+        return math.degrees(turn_bank_rad(UAV, scenario.flight.airspeed_mps, self.radius_m))
 
     def check(self, scenario) -> None:
-        w, V, uav = scenario.name, scenario.flight.airspeed_mps, TacticalUAV()
+        w, V, uav = scenario.name, scenario.flight.airspeed_mps, UAV
         if self.direction not in ("left", "right"):
             raise ScenarioError(f"{w}: [maneuver] direction = {self.direction!r}; choose 'left' "
                                 "or 'right'")
-        if not (math.isfinite(self.radius_m) and self.radius_m > 0):
+        if not self.radius_m > 0:
             raise ScenarioError(f"{w}: [maneuver] radius_m must be positive, got {self.radius_m}")
         if not 0 <= self.start_s < scenario.flight.duration_s:
             raise ScenarioError(f"{w}: [maneuver] start_s = {self.start_s} must lie within the "
