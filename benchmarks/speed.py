@@ -11,7 +11,8 @@ Per pass, interleaved (A B C ... A B C ...), and reported as medians:
    flies it (telemetry.csv and summary.json written): a 120 s flight minus a 20 s one, so
    that start-up, trim and the command table cancel; for
    - the loop with an autopilot that does nothing (the steady turn's trim inputs, open
-     loop, through the same compiled step): the loop's own cost,
+     loop, through the same compiled step): the loop's own cost, with the files and
+     without them (what telemetry.csv costs, by difference),
    - SDRE with gains every step, SDRE at the thesis's 2 Hz, and FPRE.
    Each ratio to (1); targets: the loop <= 1.5x, SDRE <= 5x, FPRE <= 3x.
 3. With --profile, where a step's time goes: the compiled step's own time a call in a
@@ -47,10 +48,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bare_jsbsim  # noqa: E402
 
 from flightfaux import scenarios  # noqa: E402
-from flightfaux.apps.flight import fly, fly_setup  # noqa: E402
+from flightfaux.apps.flight import fly_setup  # noqa: E402
 from flightfaux.autopilot import dual_loop  # noqa: E402
 from flightfaux.jit import kernel  # noqa: E402
 from flightfaux.scenarios.build import build  # noqa: E402
+from flightfaux.sim.loop import compiled_step  # noqa: E402
 
 SCENARIO = "coordinated-turn"
 SHORT_S = 20.0  # the turn starts at 10 s; the metrics' settle time is 30 s (none in 20 s)
@@ -90,23 +92,23 @@ class FeedForward:
         return dict(zip(self.diagnostic_names, self.state.diag.tolist()))
 
 
-def scenario(kind: str, gain_update_hz: float, duration_s: float):
-    return scenarios.load(SCENARIO).replace(
+def flight(kind: str, gain_update_hz: float, duration_s: float, idle: bool = False):
+    """The coordinated turn built for ``kind`` (with the autopilot that does nothing if ``idle``)."""
+    setup = build(scenarios.load(SCENARIO).replace(
         flight={"duration_s": duration_s},
-        controller={"kind": kind, "gain_update_hz": gain_update_hz})
+        controller={"kind": kind, "gain_update_hz": gain_update_hz}))
+    if idle:
+        setup.policy = FeedForward(setup.policy.diagnostic_names)
+    return setup
 
 
 def flight_s(kind: str, hz: float, duration_s: float, idle: bool = False,
              files: bool = True) -> float:
-    """Wall seconds of one whole flight with its files written (start-up included)."""
+    """Wall seconds of one whole flight, start-up included; telemetry.csv and summary.json
+    written unless ``files`` is False."""
     with tempfile.TemporaryDirectory() as out:
         t0 = time.perf_counter()
-        if idle:
-            setup = build(scenario(kind, hz, duration_s))
-            setup.policy = FeedForward(setup.policy.diagnostic_names)
-            summary = fly_setup(setup, out if files else None)
-        else:
-            summary = fly(scenario(kind, hz, duration_s), out)
+        summary = fly_setup(flight(kind, hz, duration_s, idle), out if files else None)
         wall = time.perf_counter() - t0
     if not summary["completed"]:
         raise SystemExit(f"{kind} at {hz:g} Hz did not complete: {summary['failure']}; "
@@ -160,8 +162,7 @@ def measure(repeats: int, long_s: float) -> dict:
 
 def step_alone(kind: str, steps: int = 5000) -> float:
     """us a step of the compiled step with JSBSim's place taken by a frozen state."""
-    setup = build(scenario(kind, 120.0, SHORT_S))
-    from flightfaux.sim.loop import compiled_step
+    setup = flight(kind, 120.0, SHORT_S)
 
     setup.policy.reset()
     fn, parts = compiled_step(setup.plant, setup.policy, setup.reference, setup.recorder)
@@ -183,9 +184,7 @@ def _profiled(kind: str, idle: bool) -> pstats.Stats:
     """cProfile of one 120 s flight (files written): the steady turn dominates, as in the figures."""
     prof = cProfile.Profile()
     with tempfile.TemporaryDirectory() as out:
-        setup = build(scenario(kind, 120.0, 120.0))
-        if idle:
-            setup.policy = FeedForward(setup.policy.diagnostic_names)
+        setup = flight(kind, 120.0, 120.0, idle)
         prof.enable()
         fly_setup(setup, out)
         prof.disable()

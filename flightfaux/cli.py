@@ -1,4 +1,4 @@
-"""Command line: ``flightfaux example ...`` (and later ``fly``, ``replay``, ``sweep``).
+"""Command line: ``flightfaux example``, ``fly``, ``replay``, ``sweep``.
 
 Thin on purpose: every command is one call of the library.  Bad input is one
 line on stderr and exit code 2; no traceback.
@@ -23,7 +23,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _example(args) -> int:
-    from flightfaux.apps.examples.registry import available, run_example
+    from flightfaux.apps.examples.registry import NothingToRecord, available, run_example
 
     examples = available()
     if args.list or args.id is None:
@@ -40,10 +40,8 @@ def _example(args) -> int:
     sinks = _sinks(args, out)
     try:
         summary = run_example(args.id, out, sinks=list(sinks.values()))
-    except ValueError as exc:
-        if not sinks:
-            raise
-        raise UsageError(f"flightfaux example: {exc}") from None  # sinks for an example without runs
+    except NothingToRecord as exc:
+        raise UsageError(f"flightfaux example: {exc}") from None
     for name, v in summary["variants"].items():
         status = "converged" if v["converged"] else "did not converge"
         print(f"  {name:<16} {status:<17} final error {v['final_error']:.3g}  "

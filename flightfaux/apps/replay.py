@@ -26,7 +26,7 @@ from flightfaux.telemetry.rerun_sink import POSE_COLUMNS
 
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)
 META_KEYS = ("limits", "params", "scenario")
-BLOCK_S = 1.0  # sim time per samples() call, as a flight loop would hand them over
+BLOCK_S = 1.0  # sim time per samples() call of a replay (a flight hands over 5 s blocks)
 
 
 def read_telemetry(path) -> tuple[tuple[str, ...], np.ndarray]:

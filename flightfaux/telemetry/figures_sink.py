@@ -20,11 +20,11 @@ from flightfaux.telemetry.flight_figures import write_flight_figures
 class FiguresSink(Sink):
     """Write the flight figures into ``out_dir`` at close; ``files`` names those written.
 
-    ``title`` heads every figure (default: the controller of ``meta``, "SDRE" or "FPRE").
+    The controller of ``meta`` ("SDRE" or "FPRE") heads every figure.
     """
 
-    def __init__(self, out_dir: Path | str, title: str | None = None):
-        self.out_dir, self.title = Path(out_dir), title
+    def __init__(self, out_dir: Path | str):
+        self.out_dir = Path(out_dir)
         self.files: list[str] = []
         self._rows: list[np.ndarray] = []
 
@@ -34,7 +34,7 @@ class FiguresSink(Sink):
         if missing:
             raise ValueError(f"FiguresSink: the telemetry lacks {', '.join(missing)}")
         self._take = [self.columns.index(c) for c in FLIGHT_COLUMNS]  # to the figures' layout
-        self._title = self.title or str(meta.get("controller", "flight")).upper()
+        self._title = str(meta.get("controller", "flight")).upper()
         self._rows = []
 
     def samples(self, t_s, rows) -> None:

@@ -1,8 +1,8 @@
 """The run folder's files: telemetry.csv as the flight goes, summary.json when it ends.
 
 Rows are flushed block by block, so a crash or Ctrl-C leaves a complete, readable
-file up to the last block.  summary.json is written last, whole: to a temporary file
-that is then renamed over it.
+file up to the last block.  summary.json is written at the end of the run, whole: to a
+temporary file that is then renamed over it.
 """
 
 from __future__ import annotations

@@ -204,7 +204,7 @@ class RerunSink(Sink):
             self._rec = _start(self.target, None if trajectory else flight_blueprint(), name)
         run.start(self._rec)
         if trajectory:
-            for title, entity, *_ in run.plots():
+            for title, entity, *_ in run.plots:
                 self._plots.setdefault(title, []).append(entity)
         self._run, self._runs = run, self._runs + 1
 
@@ -297,20 +297,21 @@ class _TrajectoryRun:
     def __init__(self, meta: dict, number: int):
         self.name, self.discrete, self.number = str(meta["run"]), bool(meta.get("discrete")), number
         self.base = f"variants/{_part(self.name)}"
-        self._groups: dict[str, list[tuple[int, str]]] = {}
+        groups: dict[str, list[tuple[int, str]]] = {}
         for i, column in enumerate(meta["columns"]):
             group, name = trajectory_runs.split(column)
-            self._groups.setdefault(group, []).append((i, name))
+            groups.setdefault(group, []).append((i, name))
+        self.plots = tuple(self._plots(groups))
         self._t, self._rows = [], []
 
-    def plots(self):
+    def _plots(self, groups):
         """(plot title, entity, column indices, series names, colours) of each entity of the run;
         the runs of one state, input or z share the plot of that title."""
         rgb = PALETTE[self.number % len(PALETTE)]
         for group in ("x", "u"):
-            for i, name in self._groups.get(group, []):
+            for i, name in groups.get(group, []):
                 yield f"{group}: {name}", f"{self.base}/{group}/{_part(name)}", [i], [self.name], [rgb]
-        z = self._groups.get("z", [])
+        z = groups.get("z", [])
         if z:
             names = [self.name] if len(z) == 1 else [f"{self.name} {name}" for _, name in z]
             colors = [PALETTE[(self.number + j) % len(PALETTE)] for j in range(len(z))]
@@ -318,7 +319,7 @@ class _TrajectoryRun:
 
     def start(self, rec: rr.RecordingStream) -> None:
         self._rec = rec
-        for _, entity, _, names, colors in self.plots():
+        for _, entity, _, names, colors in self.plots:
             rec.log(entity, rr.SeriesLines(names=names, colors=colors), static=True)
 
     def samples(self, t_s, rows) -> None:
@@ -337,7 +338,7 @@ class _TrajectoryRun:
         if not self._t:
             return
         t, rows = np.concatenate(self._t), np.concatenate(self._rows)
-        for _, entity, cols, _, _ in self.plots():
+        for _, entity, cols, _, _ in self.plots:
             values = rows[:, cols]
             kept = ~np.all(np.isnan(values), axis=1)  # the final state has no input (nor z)
             if self.discrete:

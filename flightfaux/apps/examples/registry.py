@@ -22,6 +22,10 @@ from flightfaux.sim.trajectory import Trajectory
 from flightfaux.telemetry import registry, trajectory_runs
 
 
+class NothingToRecord(ValueError):
+    """Sinks were asked for, but the example has no runs to give them (e.g. a table)."""
+
+
 @dataclass
 class ExampleOutput:
     """What an example produced: its summary (``variants`` etc.), figures and runs."""
@@ -136,7 +140,7 @@ def run_example(id: str, out_dir: Path | str, rerun: str | None = None, *,
         fan = SinkSet(sinks)
         try:
             if not result.trajectories:
-                raise ValueError(f"example {ex.id} produced no trajectories to record")
+                raise NothingToRecord(f"example {ex.id} produced no trajectories to record")
             trajectory_runs.send(fan, result.trajectories, result.variants, recording=f"example {ex.id}")
         finally:
             fan.finish()

@@ -9,7 +9,6 @@ import numpy as np
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 
-
 #: The aircraft every scenario flies: its limits bound what a scenario may ask.
 UAV = TacticalUAV()
 

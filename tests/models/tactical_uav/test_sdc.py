@@ -135,7 +135,8 @@ def test_inner_matrices_need_forward_flight():
 
 
 def test_outer_B_is_exact_for_the_kinematics():
-    """B_out(phi, theta) u_out of (7.30) equals (7.7)-(7.10) exactly (with A_out = 0)."""
+    """B_out(phi, theta) u_out of (7.30) equals (7.7)-(7.10) exactly (the thesis's factorisation:
+    A_out = 0, u among the inputs)."""
     for x, _ in envelope_states(50, seed=13):
         x_in, phi, theta = x[:6], x[6], x[7]
         x = np.concatenate([x_in, [phi, theta, 2.0, 1000.0]])
