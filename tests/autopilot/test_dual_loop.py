@@ -30,6 +30,17 @@ def test_outer_model_is_the_exact_kinematics(seed):
     w = np.array([u])
     assert np.allclose(m.pseudo_linear_rhs(x_out, du, ref, w=w), truth, rtol=1e-12, atol=1e-12)
     assert np.allclose(m.rhs(x_out, du, ref, w=w), truth, rtol=1e-12, atol=1e-12)
+    # The factorisation against the model's own f: the same products, rounding only.
+    np.testing.assert_allclose(m.pseudo_linear_rhs(x_out, du, ref, w=w), m.rhs(x_out, du, ref, w=w),
+                               rtol=1e-13, atol=1e-12)
+
+
+def test_outer_model_is_scheduled_and_exact_in_A():
+    # Four states [phi theta psi h], five inputs [v w p q r]; its one parameterisation "A"
+    # reproduces f exactly, and u arrives as the schedule, not as an input.
+    m = dual_loop.outer_model()
+    assert m.exact == {"A"} and m.n == 4 and m.m == 5
+    assert m.schedule_names == ("u_mps",)
 
 
 def test_outer_model_needs_its_schedule():

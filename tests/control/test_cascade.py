@@ -62,7 +62,12 @@ def test_compiled_step_equals_the_plain_one(kind, update_every, monkeypatch):
         # The same kernels on the same inputs, composed once compiled and once from Python:
         # inlining may reorder a few roundings.
         np.testing.assert_allclose(ua, ub, rtol=1e-11, atol=1e-12)
-        np.testing.assert_allclose(compiled.state.diag, plain.state.diag, rtol=1e-10, atol=1e-12)
+        # The diagnostics: the inner loop's reference as tight as u (it is computed before
+        # any Riccati arithmetic), the norms of P and K as P and K below, saturation exactly.
+        da, db, nr = compiled.state.diag, plain.state.diag, len(compiled.link.reference_names)
+        np.testing.assert_allclose(da[:nr], db[:nr], rtol=1e-11, atol=1e-12)
+        np.testing.assert_allclose(da[nr:-1], db[nr:-1], rtol=1e-10, atol=1e-12)
+        assert da[-1] == db[-1]
     for a, b in ((compiled.inner, plain.inner), (compiled.outer, plain.outer)):
         scale = np.abs(b.P).max()  # entries that are zero up to rounding, relative to P
         np.testing.assert_allclose(a.P, b.P, rtol=1e-10, atol=1e-13 * scale)

@@ -80,5 +80,8 @@ def test_the_turn_commands_are_the_coordinated_turn():
     c = m.commands(s, TacticalUAV(), int(30 / dt), dt)
     bank = math.atan(40 ** 2 / (TacticalUAV().g_mps2 * 200))
     assert c.phi_rad[0] == 0.0 and c.phi_rad[-1] == pytest.approx(bank)
+    # A left turn banks the other way (a heading that decreases).
+    left = s.replace(maneuver={"direction": "left"}).maneuver.commands(s, TacticalUAV(), int(30 / dt), dt)
+    assert left.phi_rad[-1] == pytest.approx(-bank) and left.psi_rad[-1] < left.psi_rad[0]
     assert c.events == ((1200, "turn entry: right, radius 200 m, bank 39 deg"),)
     assert np.all(c.h_m == 1000.0) and c.airspeed_mps == 40.0
