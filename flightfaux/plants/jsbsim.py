@@ -232,7 +232,8 @@ class JSBSimAircraft(Plant):
         den = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
         m_per_deg = (math.radians(_WGS84_A_M * (1.0 - _WGS84_E2) / den ** 1.5 + altitude_m),
                      math.radians(_WGS84_A_M / math.sqrt(den) + altitude_m) * math.cos(lat0))
-        self._psi0_rad = math.remainder(math.radians(heading_deg), 2.0 * math.pi)
+        # The unwrapped heading starts where the commands do (a heading of 250 deg is not -110).
+        self._psi0_rad = math.radians(heading_deg)
         self.state = AircraftState(
             raw=np.zeros(len(_STATE_PROPERTIES)),
             index=np.array([i for i, _, _ in _STATE_PROPERTIES]),

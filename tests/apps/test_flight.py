@@ -121,3 +121,14 @@ def test_thesis_weights_depart_and_what_was_flown_is_kept(tmp_path):
     assert rows[-1, FLIGHT_COLUMNS.index("t_s")] <= s["flown_s"]
     saved = json.loads((tmp_path / "summary.json").read_text())
     assert saved["completed"] is False and saved["failure"] == s["failure"]
+
+
+def test_a_heading_beyond_180_deg_flies_as_its_equivalent():
+    # 250 deg and -110 deg are one heading: the plant's unwrapped heading must start where
+    # the commands start, or the autopilot sees a whole turn of heading error and departs.
+    a, b = (fly(short("coordinated-turn", "sdre").replace(flight={"heading_deg": h}))
+            for h in (250.0, -110.0))
+    assert a["completed"], a["failure"]
+    # The two start headings differ by rounding only (radians(250) - 2 pi vs radians(-110)).
+    for key in ("altitude_error_max_m", "bank_error_rms_deg", "turn_radius_m"):
+        assert a[key] == pytest.approx(b[key], rel=1e-6)
