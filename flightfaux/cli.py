@@ -10,6 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from flightfaux.sim.signals import Stopped
+
 EXIT_USAGE = 2
 
 
@@ -202,6 +204,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("flightfaux: interrupted", file=sys.stderr)
+        return 130
+    except Stopped as exc:  # a second signal while a run wrote its files: they are whole
+        print(f"flightfaux: {exc.reason}", file=sys.stderr)
         return 130
 
 

@@ -170,7 +170,8 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
                 elif status != OK:
                     stop("plant", plant.failure(status))
                     break
-                _hand_over(recorder, monitor, sinks, every)
+                with signals.deferred():  # a signal waits until every sink has the block
+                    _hand_over(recorder, monitor, sinks, every)
     except RiccatiError as exc:
         if batch_raises:
             raise

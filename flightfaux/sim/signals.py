@@ -18,8 +18,13 @@ if hasattr(signal, "SIGHUP"):
     SIGNALS[signal.SIGHUP] = "SIGHUP"
 
 
-class Stopped(Exception):
-    """A run ended by a signal; ``reason`` says which."""
+class Stopped(BaseException):
+    """A run ended by a signal; ``reason`` says which.
+
+    A BaseException, as KeyboardInterrupt is: a signal may arrive while a sink or a sweep's
+    point runs, and their ``except Exception`` (a failing sink is dropped, a failing point
+    recorded) must not take it for a failure of theirs and carry on.
+    """
 
     def __init__(self, reason: str):
         super().__init__(reason)

@@ -1,6 +1,7 @@
 """The one loop ends every run the same way: the rows flown reach the sinks, then the summary."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -48,6 +49,35 @@ def test_a_failing_flight_hands_over_what_it_flew_then_the_failure(tmp_path):
     assert ("event", f"failure: {summary['failure']}") in keep.calls
     rows = sum(c[1] for c in keep.calls if c[0] == "samples")
     assert rows == read_telemetry(tmp_path / "telemetry.csv")[1].shape[0] > 0
+
+
+class SignalledDuringSamples(Keep):
+    """SIGTERM arrives while this sink takes its second block; telemetry.csv's sink comes
+    after it, so that block must still reach the file."""
+
+    def samples(self, t_s, rows):
+        super().samples(t_s, rows)
+        if sum(c[0] == "samples" for c in self.calls) == 2:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+
+def test_a_signal_during_a_hand_over_ends_the_run_after_every_sink_has_the_block(tmp_path):
+    from flightfaux import scenarios
+    from flightfaux.apps.flight import fly_setup
+    from flightfaux.scenarios.build import build
+    from flightfaux.telemetry.files import CsvSink
+
+    sink = SignalledDuringSamples()
+    s = scenarios.load("coordinated-turn").replace(flight={"duration_s": 60.0})
+    csv = CsvSink(tmp_path / "telemetry.csv")
+    summary = fly_setup(build(s), None, sinks=[sink, csv])
+    # The flight stops at the signal; no sink took it for a failure of its own and was dropped.
+    assert summary["completed"] is False and "terminated by SIGTERM" in summary["failure"]
+    assert summary["flown_s"] < 60.0
+    assert sink.calls[-1] == ("close", False)
+    # The block in flight when the signal came reached the sink after this one, whole.
+    rows = sum(c[1] for c in sink.calls if c[0] == "samples")
+    assert read_telemetry(tmp_path / "telemetry.csv")[1].shape[0] == rows >= 2 * 100
 
 
 @pytest.mark.parametrize("signum, words", [(signal.SIGINT, "interrupted"),
