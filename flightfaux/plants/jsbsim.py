@@ -46,6 +46,10 @@ _WGS84_A_M = 6378137.0
 _WGS84_E2 = 6.69437999014e-3
 # Milspec (Dryden) turbulence, JSBSim's atmosphere/turb-type 3, by severity name.
 TURBULENCE_SEVERITY = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
+# Below 2000 ft the Milspec intensity comes from the wind speed at 20 ft, W20 (MIL-F-8785C's
+# low-altitude model, sigma_w = 0.1 W20): 15, 30 and 45 knots for light, moderate and severe,
+# in JSBSim's round ft/s.  JSBSim's W20 is 0 unless set: no turbulence at all below 1000 ft.
+TURBULENCE_W20_FPS = {"none": 0.0, "light": 25.0, "moderate": 50.0, "severe": 75.0}
 _TURB_TYPE_MILSPEC = 3
 _TRIM_FULL = 1
 
@@ -87,7 +91,8 @@ _OTHER_PROPERTIES = ("fcs/pitch-trim-cmd-norm", "fcs/aileron-pos-rad", "fcs/elev
                      "fcs/rudder-pos-rad", "atmosphere/turb-type",
                      "atmosphere/turbulence/milspec/severity", "simulation/randomseed",
                      "atmosphere/randomseed", "atmosphere/wind-north-fps",
-                     "atmosphere/wind-east-fps", "atmosphere/wind-down-fps")
+                     "atmosphere/wind-east-fps", "atmosphere/wind-down-fps",
+                     "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps")
 
 
 def default_root() -> Path:
@@ -318,6 +323,8 @@ class JSBSimAircraft(Plant):
         level = TURBULENCE_SEVERITY[severity]
         node["atmosphere/turb-type"].set_double_value(_TURB_TYPE_MILSPEC if level else 0)
         node["atmosphere/turbulence/milspec/severity"].set_double_value(level)
+        node["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"].set_double_value(
+            TURBULENCE_W20_FPS[severity])
 
     def set_steady_wind(self, north_mps: float, east_mps: float, down_mps: float) -> None:
         """Steady wind (the direction it blows towards, NED), in addition to any turbulence."""
