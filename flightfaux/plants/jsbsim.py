@@ -93,6 +93,11 @@ _OTHER_PROPERTIES = ("fcs/pitch-trim-cmd-norm", "fcs/aileron-pos-rad", "fcs/elev
                      "atmosphere/randomseed", "atmosphere/wind-north-fps",
                      "atmosphere/wind-east-fps", "atmosphere/wind-down-fps",
                      "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps")
+# JSBSim's cosine gust, in the order a gust writes them: the last one starts it.
+_GUST_PROPERTIES = tuple(f"atmosphere/cosine-gust/{name}" for name in (
+    "startup-duration-sec", "steady-duration-sec", "end-duration-sec", "magnitude-ft_sec", "frame",
+    "X-velocity-ft_sec", "Y-velocity-ft_sec", "Z-velocity-ft_sec", "start"))
+_GUST_FRAME_NED = 3  # JSBSim's gfLocal: the gust's X, Y, Z are north, east, down
 
 
 def default_root() -> Path:
@@ -252,6 +257,8 @@ class JSBSimAircraft(Plant):
         self.trim_point: TrimPoint | None = None
         self._turbulence: tuple[str, int] | None = None
         self._wind_ned_mps: tuple[float, float, float] | None = None
+        self._gusts: tuple[tuple[int, tuple[float, ...]], ...] = ()  # (start step, values)
+        self._gust_next = 0  # the index of the next gust to start
 
     def _load(self) -> None:
         """A fresh FGFDMExec of the model at the initial condition (nothing kept of an earlier one)."""
@@ -265,7 +272,7 @@ class JSBSimAircraft(Plant):
         fdm.set_dt(self.dt_s)
         pm = fdm.get_property_manager()
         names = [name for _, name, _ in _STATE_PROPERTIES] + list(_COMMAND_PROPERTIES) + list(
-            _OTHER_PROPERTIES) + [name for name, _ in _SNAPSHOT_PROPERTIES]
+            _OTHER_PROPERTIES) + list(_GUST_PROPERTIES) + [name for name, _ in _SNAPSHOT_PROPERTIES]
         missing = [name for name in names if pm.get_node(name) is None]
         if missing:
             raise RuntimeError(f"aircraft/{MODEL_NAME} lacks the JSBSim properties {missing}; "
@@ -274,6 +281,7 @@ class JSBSimAircraft(Plant):
         self._node = {name: pm.get_node(name) for name in names}
         self._getters = [self._node[name].get_double_value for _, name, _ in _STATE_PROPERTIES]
         self._setters = [self._node[name].set_double_value for name in _COMMAND_PROPERTIES]
+        self._gust_setters = [self._node[name].set_double_value for name in _GUST_PROPERTIES]
         for name, value in self._ic:
             fdm[name] = value
         if not fdm.run_ic():
@@ -334,6 +342,49 @@ class JSBSimAircraft(Plant):
                             ("atmosphere/wind-down-fps", down_mps)):
             self._node[name].set_double_value(value / FT_M)
 
+    def set_gusts(self, gusts) -> None:
+        """Discrete gusts, each (start_s, duration_s, north_mps, east_mps, down_mps): the wind
+        vector (NED, towards) as one 1-cosine pulse, MIL-F-8785C's discrete gust, in addition
+        to any steady wind and turbulence.
+
+        Each is JSBSim's cosine gust, rising over the first half of duration_s and falling
+        over the second: tau after its start it adds 0.5 (1 - cos(2 pi tau / duration_s))
+        times the vector.  A gust starts at step round(start_s / dt_s); JSBSim samples its
+        profile from that step's run on, so the wind observed at t is the profile's at
+        t - dt_s.  JSBSim flies one gust at a time and samples it up to duration_s, so a gust
+        must start after the step where the one before ends.  Call before flying;
+        :meth:`reset` keeps them.
+        """
+        dt, planned, end_k = self.dt_s, [], -1
+        for gust in sorted(tuple(map(float, g)) for g in gusts):
+            if len(gust) != 5 or not all(map(math.isfinite, gust)):
+                raise ValueError("set_gusts: a gust is finite (start_s, duration_s, north_mps, "
+                                 f"east_mps, down_mps), got {gust}")
+            start_s, duration_s, *ned_mps = gust
+            magnitude_mps = math.hypot(*ned_mps)
+            if not (start_s >= 0 and duration_s > 0 and magnitude_mps > 0):
+                raise ValueError("set_gusts: a gust needs start_s >= 0, duration_s > 0 and a "
+                                 f"nonzero wind, got {gust}")
+            k = round(start_s / dt)
+            if k <= end_k:
+                raise ValueError(f"set_gusts: the gust at {start_s:g} s starts before the one "
+                                 "before it ends (JSBSim flies one gust at a time)")
+            end_k = k + round(duration_s / dt)
+            half_s = duration_s / 2.0
+            planned.append((k, (half_s, 0.0, half_s, magnitude_mps / FT_M, _GUST_FRAME_NED,
+                                *(v / FT_M for v in ned_mps), 1.0)))
+        self._gusts, self._gust_next = tuple(planned), 0
+
+    def _start_gusts(self, k: int, k_end: int) -> int:
+        """Start the gust due at step k, before JSBSim runs the step; returns where the steps
+        from k must stop for the next one: its start step, or k_end."""
+        gusts, i = self._gusts, self._gust_next
+        if i < len(gusts) and gusts[i][0] <= k:
+            for set_value, value in zip(self._gust_setters, gusts[i][1]):
+                set_value(value)
+            i = self._gust_next = i + 1
+        return min(k_end, gusts[i][0]) if i < len(gusts) else k_end
+
     # ---- the plant contract ----------------------------------------------------
     def observe(self) -> Observed:
         """The state vector (:mod:`flightfaux.models.tactical_uav.state`) after the last step.
@@ -355,7 +406,10 @@ class JSBSimAircraft(Plant):
         return applied.copy(), status
 
     def advance(self) -> None:
-        """JSBSim runs one step of dt_s with the inputs last applied."""
+        """JSBSim runs one step of dt_s with the inputs last applied, starting the gust due at
+        this step (JSBSim's time over dt_s: the loop's step, as :meth:`run_block` counts)."""
+        k = round(self._fdm.get_sim_time() / self.dt_s)
+        self._start_gusts(k, k + 1)
         if self.push() != OK:
             raise RuntimeError("JSBSim stopped the simulation (fdm.run() returned False)")
 
@@ -385,7 +439,15 @@ class JSBSimAircraft(Plant):
             set_value(value)
 
     def run_block(self, step, parts, k0: int, k1: int) -> tuple[int, int]:
-        """:meth:`Plant.run_block` with the I/O written out: this is the flight's inner loop."""
+        """:meth:`Plant.run_block` in pieces that end where a gust starts: the gust is started
+        between two pieces, so the inner loop (:meth:`_run_steps`) does nothing more a step."""
+        k, status = k0, OK
+        while k < k1 and status == OK:
+            k, status = self._run_steps(step, parts, k, self._start_gusts(k, k1))
+        return k, status
+
+    def _run_steps(self, step, parts, k0: int, k1: int) -> tuple[int, int]:
+        """Steps k0 ... k1 - 1 with the I/O written out: this is the flight's inner loop."""
         getters, run = self._getters, self._fdm.run
         set_aileron, set_elevator, set_rudder, set_throttle = self._setters
         raw = memoryview(self.state.raw)  # item by item, faster than raw[:] = [...]
@@ -406,11 +468,13 @@ class JSBSimAircraft(Plant):
         return k1, OK
 
     def reset(self) -> None:
-        """Back to the initial condition, trimmed as before, with the same turbulence and wind."""
+        """Back to the initial condition, trimmed as before, with the same turbulence, wind and
+        gusts."""
         # JSBSim's own reset keeps some state (its trim then starts elsewhere): load afresh.
         self._load()
         self.state.command[:] = 0.0
         self.state.psi[0] = self._psi0_rad
+        self._gust_next = 0
         if self.trim_point is not None:
             self.trim()
         if self._turbulence is not None:
@@ -430,8 +494,8 @@ class JSBSimAircraft(Plant):
         """Fly on from a saved flight state (:meth:`save`), through JSBSim's initial condition.
 
         What JSBSim keeps beyond the state (its integrators' history, the turbulence
-        filters) is not restored, so a restored flight continues from the same state
-        but not bit for bit as the first did; the steady wind is set again.
+        filters, a gust under way) is not restored, so a restored flight continues from the
+        same state but not bit for bit as the first did; the steady wind is set again.
         """
         for name, ic in _SNAPSHOT_PROPERTIES:
             self._fdm[ic] = snapshot[name]

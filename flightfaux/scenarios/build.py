@@ -59,6 +59,8 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
     if a.kind == "turbulent":
         plant.set_turbulence(a.severity, a.seed)
     plant.set_steady_wind(a.wind_north_mps, a.wind_east_mps, a.wind_down_mps)
+    plant.set_gusts([(g.start_s, g.duration_s, g.north_mps, g.east_mps, g.down_mps)
+                     for g in a.gusts])
     uav, rho = plant.params, isa_density_kgpm3(f.altitude_m)
 
     commands = m.commands(scenario, uav, steps, dt)

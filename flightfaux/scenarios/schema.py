@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from typing import Union
+from typing import Union, get_type_hints
 
 import msgspec
 
@@ -20,6 +20,9 @@ from flightfaux.scenarios.maneuvers.base import UAV, Maneuver, ScenarioError
 
 CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
 SEVERITIES = ("light", "moderate", "severe")
+# A gust's wind at most half the UAV's 40 m/s cruise (20 m/s, as the steady wind's): one from
+# behind leaves 20 m/s of airspeed, just above the 18 m/s stall.
+GUST_MAX_MPS = 0.5 * UAV.cruise_speed_mps
 DEFAULT_MANEUVER = "coordinated-turn"
 
 
@@ -38,6 +41,17 @@ class Flight(Section):
     telemetry_hz: float = 20.0
 
 
+class Gust(Section):
+    """One [[atmosphere.gusts]] table: the wind vector (NED, towards) as one 1-cosine pulse from
+    start_s over duration_s, strongest at its middle (MIL-F-8785C's discrete gust)."""
+
+    start_s: float
+    duration_s: float
+    north_mps: float = 0.0
+    east_mps: float = 0.0
+    down_mps: float = 0.0
+
+
 class Atmosphere(Section):
     kind: str = "uniform"
     severity: str = "light"
@@ -45,6 +59,7 @@ class Atmosphere(Section):
     wind_north_mps: float = 0.0
     wind_east_mps: float = 0.0
     wind_down_mps: float = 0.0
+    gusts: tuple[Gust, ...] = ()  # in uniform air too: a gust is not turbulence
 
 
 class Controller(Section):
@@ -135,6 +150,7 @@ def validate(s: Scenario) -> None:
     for key in ("wind_north_mps", "wind_east_mps", "wind_down_mps"):
         _check(abs(getattr(a, key)) <= 20.0, w, f"[atmosphere] {key} = {getattr(a, key)} exceeds "
                f"20 m/s")
+    _check_gusts(s)
     _check(c.kind in ("sdre", "fpre"), w, f"[controller] kind = {c.kind!r}; choose 'sdre' or 'fpre'")
     _check(0 < c.gain_update_hz <= CONTROL_HZ, w, f"[controller] gain_update_hz = "
            f"{c.gain_update_hz} must be in (0, {CONTROL_HZ:g}]")
@@ -142,35 +158,72 @@ def validate(s: Scenario) -> None:
            "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step")
 
 
+def _check_gusts(s: Scenario) -> None:
+    """Each [[atmosphere.gusts]] within the flight and below GUST_MAX_MPS, and one at a time:
+    JSBSim flies one cosine gust at a time and samples it up to its end, so the next starts
+    at least one control step later (as JSBSimAircraft.set_gusts counts steps)."""
+    w, dt, flight_s = s.name, 1.0 / CONTROL_HZ, s.flight.duration_s
+    gusts = s.atmosphere.gusts
+    for n, g in enumerate(gusts, 1):
+        at = f"[[atmosphere.gusts]] {n}:"
+        for key in g.__struct_fields__:
+            value = getattr(g, key)
+            _check(math.isfinite(value), w, f"{at} {key} = {value} is not a finite number")
+        _check(g.duration_s > 0, w, f"{at} duration_s = {g.duration_s} must be positive")
+        _check(g.start_s >= 0, w, f"{at} start_s = {g.start_s} must be >= 0")
+        _check(g.start_s + g.duration_s <= flight_s, w, f"{at} start_s + duration_s = "
+               f"{g.start_s + g.duration_s:g} s is beyond the flight's duration_s = {flight_s:g} s")
+        magnitude = math.hypot(g.north_mps, g.east_mps, g.down_mps)
+        _check(magnitude > 0, w, f"{at} north_mps, east_mps and down_mps are all 0: no gust")
+        _check(magnitude <= GUST_MAX_MPS, w, f"{at} its wind of {magnitude:g} m/s exceeds "
+               f"{GUST_MAX_MPS:g} m/s, half the UAV's {UAV.cruise_speed_mps:g} m/s cruise (from "
+               "behind, a gust takes that much airspeed away)")
+    by_start = sorted(enumerate(gusts, 1), key=lambda item: item[1].start_s)
+    for (m, a), (n, b) in zip(by_start, by_start[1:]):
+        end_k = round(a.start_s / dt) + round(a.duration_s / dt)
+        _check(round(b.start_s / dt) > end_k, w, f"[[atmosphere.gusts]] {n}: start_s = "
+               f"{b.start_s:g} is within gust {m} (JSBSim flies one gust at a time); start it at "
+               f"{(end_k + 1) * dt:g} s or later")
+
+
 def _section_name(section) -> str:
     return next(name for name, cls in SECTIONS.items() if isinstance(section, cls))
 
 
 _AT = re.compile(r" - at `\$\.?([\w.\[\]]*)`$")
+_ITEM = re.compile(r" - at `\$\.(\w+)\[(\d+)\]")  # e.g. gusts[1].start_s: in [[atmosphere.gusts]]
 
 
-def _decode(section: str, cls, table, where: str):
-    """A TOML table as the section's structure; msgspec's complaint rephrased to name the key."""
+def _decode(section: str, cls, table, where: str, label: str | None = None):
+    """A TOML table as the section's structure; msgspec's complaint rephrased to name the key
+    (``label``: how messages name the table, "[section]" by default)."""
+    label = label or f"[{section}]"
     if not isinstance(table, dict):
-        raise ScenarioError(f"{where}: [{section}] must be a table")
+        raise ScenarioError(f"{where}: {label} must be a table")
     try:
         return msgspec.convert(table, cls)
     except msgspec.ValidationError as exc:
         text = str(exc)
+        item = _ITEM.search(text)
+        if item:  # in a table of an array of tables: that table's own complaint, by its place
+            name, i = item.group(1), int(item.group(2))
+            _decode(f"{section}.{name}", get_type_hints(cls)[name].__args__[0], table[name][i],
+                    where, f"[[{section}.{name}]] {i + 1}")
         unknown = re.match(r"Object contains unknown field `(.+)`", text)
         if unknown:
             kinds = cls.__args__ if hasattr(cls, "__args__") else (cls,)
             known = [k for kind in kinds if table.get("kind", kind_tag(kind)) == kind_tag(kind)
                      for k in kind.__struct_fields__]
-            raise ScenarioError(f"{where}: unknown key [{section}] {unknown.group(1)} "
+            raise ScenarioError(f"{where}: unknown key {label} {unknown.group(1)} "
                                 f"(known: {', '.join(known)})") from None
         at = _AT.search(text)
         key = at.group(1) if at else ""
         message = text[:at.start()] if at else text
         if key == "kind":
-            raise ScenarioError(f"{where}: [{section}] kind = {table.get('kind')!r}; choose one of "
+            raise ScenarioError(f"{where}: {label} kind = {table.get('kind')!r}; choose one of "
                                 f"{', '.join(maneuvers.kinds())}") from None
-        raise ScenarioError(f"{where}: [{section}] {key}: {message[0].lower()}{message[1:]}") from None
+        place = f"{label} {key}" if key else label  # no key: the table's own (a missing key)
+        raise ScenarioError(f"{where}: {place}: {message[0].lower()}{message[1:]}") from None
 
 
 def kind_tag(cls) -> str | None:

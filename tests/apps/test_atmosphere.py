@@ -1,4 +1,6 @@
-"""The atmosphere in flight: MIL-F-8785C's low-altitude turbulence."""
+"""The atmosphere in flight: MIL-F-8785C's low-altitude turbulence and a discrete gust."""
+
+import math
 
 import numpy as np
 import pytest
@@ -7,6 +9,7 @@ from flightfaux import scenarios
 from flightfaux.apps.flight import fly
 from flightfaux.apps.replay import read_telemetry
 from flightfaux.plants.jsbsim import FT_M
+from flightfaux.scenarios.schema import CONTROL_HZ
 
 KNOT_MPS = 1852.0 / 3600.0
 # MIL-F-8785C's wind speed at 20 ft, W20, of its low-altitude model by severity.
@@ -55,3 +58,17 @@ def test_turbulence_at_150_m_has_the_low_altitude_intensity(severity, tmp_path):
     for got, expected in zip(rms, (sigma_u, sigma_u, sigma_w)):
         assert expected / 2 <= got <= 2 * expected, (rms, sigma_u, sigma_w)
 
+
+def test_a_gust_is_a_one_minus_cosine_pulse_in_uniform_air(tmp_path):
+    t0, T, A = 2.0, 2.0, 5.0
+    gust = f"[[atmosphere.gusts]]\nstart_s = {t0}\nduration_s = {T}\neast_mps = {A}\n"
+    t, wind = wind_rows(straight(1000, 6, gust, telemetry_hz=CONTROL_HZ), tmp_path)
+    # JSBSim samples the profile from the run of the gust's start step on, so the row at t
+    # (read before that step's run) holds the profile at t - dt: the comparison is shifted by
+    # one step, and then exact to the telemetry's 12 digits.
+    tau = t - t0 - 1.0 / CONTROL_HZ
+    expected = np.where((tau >= 0) & (tau <= T), 0.5 * A * (1.0 - np.cos(2 * math.pi * tau / T)),
+                        0.0)  # nothing before and after
+    assert expected.max() == A  # the row of the gust's middle is there
+    np.testing.assert_allclose(wind[:, 1], expected, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(wind[:, [0, 2]], 0.0, atol=1e-9)

@@ -249,13 +249,61 @@ def fly_open_loop(ac, trim, steps):
 
 
 def test_reset_flies_the_same_flight_again():
-    """Back to the trimmed initial condition with the same turbulence: the same states, bit for bit."""
+    """Back to the trimmed initial condition with the same turbulence and gusts: the same
+    states, bit for bit."""
     ac = JSBSimAircraft()
     trim = ac.trim()
     ac.set_turbulence("light", 5)
+    ac.set_gusts([(0.5, 1.0, 0.0, 0.0, -4.0)])
     first = fly_open_loop(ac, trim, 240)
     ac.reset()
+    assert ac.fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] == 25.0
     np.testing.assert_array_equal(fly_open_loop(ac, trim, 240), first)
+
+
+WIND = [StateIndex.wind_north_mps, StateIndex.wind_east_mps, StateIndex.wind_down_mps]
+
+
+def test_a_gust_starts_at_its_step_stepped_alone_or_in_blocks():
+    """advance() and run_block (the loop's path, compiled or not) start a gust at one step."""
+    ac = JSBSimAircraft()
+    trim = ac.trim()
+    dt = ac.dt_s
+    # The second starts one step after the first ends: the earliest JSBSim allows.
+    ac.set_gusts([(1.5 + dt, 1.0, 0.0, 0.0, 2.0), (0.5, 1.0, 3.0, -4.0, 0.0)])
+    alone = fly_open_loop(ac, trim, 360)[:, WIND]
+    ac.reset()
+    rows = []
+
+    def step(k, t, parts):
+        rows.append(ac.observe().y[WIND])
+        return plant.OK
+
+    assert ac.run_block(step, None, 0, 200) == (200, plant.OK)  # the second gust in mid-block
+    assert ac.run_block(step, None, 200, 360) == (360, plant.OK)
+    np.testing.assert_array_equal(np.array(rows), alone)
+    # Each gust is observed a step late (set_gusts): 5 m/s at the first's middle, 2 m/s at the
+    # second's, nothing before, between or after.
+    k = np.arange(360)
+    assert np.linalg.norm(alone[round(1.0 / dt) + 1]) == pytest.approx(5.0, abs=1e-9)
+    assert alone[round(2.0 / dt) + 2, 2] == pytest.approx(2.0, abs=1e-9)
+    between = round(1.5 / dt) + np.array([1, 2])
+    quiet = (k <= round(0.5 / dt) + 1) | np.isin(k, between) | (k >= round(2.5 / dt) + 2)
+    np.testing.assert_allclose(alone[quiet], 0.0, atol=1e-9)  # trim residue
+    assert np.all(np.linalg.norm(alone[~quiet], axis=1) > 1e-6)
+
+
+@pytest.mark.parametrize("gusts, words", [
+    ([(1.0, 1.0, 0.0, 3.0, 0.0), (2.0, 1.0, 1.0, 0.0, 0.0)], "starts before the one before it ends"),
+    ([(1.0, 0.0, 0.0, 3.0, 0.0)], "duration_s > 0"),
+    ([(-1.0, 1.0, 0.0, 3.0, 0.0)], "start_s >= 0"),
+    ([(1.0, 1.0, 0.0, 0.0, 0.0)], "nonzero wind"),
+    ([(1.0, 1.0, math.nan, 0.0, 0.0)], "finite"),
+    ([(1.0, 1.0, 3.0)], "finite"),
+])
+def test_gusts_that_cannot_be_flown_are_refused(gusts, words):
+    with pytest.raises(ValueError, match=words):
+        JSBSimAircraft().set_gusts(gusts)
 
 
 def test_restore_continues_from_the_saved_state():
