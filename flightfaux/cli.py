@@ -133,11 +133,18 @@ def _print_summary(s: dict) -> None:
         return "n/a" if v is None else format(v, spec)
 
     state = "completed" if s["completed"] else f"ended early: {s['failure']}"
+    radius = (f", turn radius {fmt(s['turn_radius_m'], '.1f')} m (command "
+              f"{fmt(s['radius_cmd_m'], 'g')})" if "turn_radius_m" in s else "")
     print(f"  {state}; from t = {s['settle_s']:g} s: max |h - h_cmd| "
           f"{fmt(s['altitude_error_max_m'], '.2f')} m (rms {fmt(s['altitude_error_rms_m'], '.2f')}), "
           f"max |beta| {fmt(s['sideslip_max_deg'], '.2f')} deg, bank error rms "
-          f"{fmt(s['bank_error_rms_deg'], '.2f')} deg, turn radius {fmt(s['turn_radius_m'], '.1f')} m "
-          f"(command {fmt(s['radius_cmd_m'], 'g')}), saturated {100 * s['saturation_fraction']:.1f} %")
+          f"{fmt(s['bank_error_rms_deg'], '.2f')} deg{radius}, saturated "
+          f"{100 * s['saturation_fraction']:.1f} %")
+    for i, leg in enumerate(s.get("legs", ()), 1):
+        reached = {True: ", reached", False: ", MISSED"}.get(leg.get("reached"), "")
+        print(f"  leg {i} {leg['kind']}: {fmt(leg['start_s'], '.1f')}-{fmt(leg['end_s'], '.1f')} s"
+              f"{reached}; path error max {fmt(leg['path_error_m_max'], '.1f')} m (rms "
+              f"{fmt(leg['path_error_m_rms'], '.1f')}) from {fmt(leg['captured_s'], '.1f')} s")
     print(f"  wall time {s['wall_time_s']:.1f} s ({fmt(s['realtime_factor'], '.1f')}x real time)")
 
 
@@ -161,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     "Figs. 7.3-7.19 to --out. Exit code 0 when the flight "
                                     "completed, 1 when it ended early, 2 on bad input.")
     fl.add_argument("scenario", help="scenario name (e.g. coordinated-turn) or path to a .toml file")
-    fl.add_argument("--controller", choices=("sdre", "fpre"), help="override [controller] kind")
+    fl.add_argument("--controller", metavar="KIND", help="override [controller] kind: sdre, fpre or lqr")
     fl.add_argument("--atmosphere", choices=("uniform", "turbulent"),
                     help="override [atmosphere] kind")
     fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")

@@ -13,7 +13,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "flightfaux"
 LAYERS = (
-    ("base", ("__init__.py", "jit.py", "stacked.py")),
+    ("base", ("__init__.py", "geodesy.py", "jit.py", "stacked.py")),
     ("models", ("models",)),
     ("riccati and kernels", ("kernels.py", "riccati.py")),
     ("control", ("control", "autopilot")),

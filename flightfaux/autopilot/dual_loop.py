@@ -160,6 +160,9 @@ def inner_model(params: TacticalUAV, rho_kgpm3: float) -> PseudoLinearModel:
         params=base.params, kernel=(inner_matrices, consts))
 
 
+LQR_HOLD_STEPS = 2 ** 62  # gains held for longer than any flight: solved once, at step 0
+
+
 # ---- the link between the loops ---------------------------------------------------------
 
 class LinkState(NamedTuple):
@@ -210,7 +213,11 @@ def output(link, y, r, du_inner):
 def autopilot(kind: str, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
               update_every: int = 1, weights: Weights = Weights(),
               compiled: bool = True) -> Cascade:
-    """The dual-loop autopilot with ``kind`` ("sdre" or "fpre") in both loops."""
+    """The dual-loop autopilot with ``kind`` in both loops: "sdre", "fpre", or "lqr", the SDRE
+    law whose gains are solved at the first step (the trim of the initial condition) and
+    held for the whole flight: the baseline that shows what re-solving buys."""
+    if kind == "lqr":
+        kind, update_every = "sdre", LQR_HOLD_STEPS
     outer = Tracking(outer_model(), kind, np.diag(weights.R1_out), np.diag(weights.R2_out),
                      dt=dt_s, update_every=update_every)
     inner = Tracking(inner_model(params, rho_kgpm3), kind, np.diag(weights.R1_in),

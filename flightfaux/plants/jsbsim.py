@@ -34,6 +34,7 @@ from typing import NamedTuple
 import jsbsim
 import numpy as np
 
+from flightfaux.geodesy import metres_per_degree
 from flightfaux.jit import kernel
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.models.tactical_uav.state import STATE_NAMES, STATE_SIZE, StateIndex
@@ -42,8 +43,6 @@ from flightfaux.plants.base import OK, Observed, Plant
 MODEL_NAME = "tactical_uav"
 FT_M = 0.3048
 LBF_N = 4.4482216152605
-_WGS84_A_M = 6378137.0
-_WGS84_E2 = 6.69437999014e-3
 # Milspec (Dryden) turbulence, JSBSim's atmosphere/turb-type 3, by severity name.
 TURBULENCE_SEVERITY = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
 # Below 2000 ft the Milspec intensity comes from the wind speed at 20 ft, W20 (MIL-F-8785C's
@@ -237,11 +236,7 @@ class JSBSimAircraft(Plant):
                     ("ic/gamma-deg", 0.0), ("ic/psi-true-deg", heading_deg),
                     ("ic/lat-geod-deg", latitude_deg), ("ic/long-gc-deg", longitude_deg))
         self._load()
-        # Local level plane at the start: metres per degree north and east (WGS84 radii).
-        lat0 = math.radians(latitude_deg)
-        den = 1.0 - _WGS84_E2 * math.sin(lat0) ** 2
-        m_per_deg = (math.radians(_WGS84_A_M * (1.0 - _WGS84_E2) / den ** 1.5 + altitude_m),
-                     math.radians(_WGS84_A_M / math.sqrt(den) + altitude_m) * math.cos(lat0))
+        m_per_deg = metres_per_degree(latitude_deg, altitude_m)  # the level plane at the start
         # The unwrapped heading starts where the commands do (a heading of 250 deg is not -110).
         self._psi0_rad = math.radians(heading_deg)
         self.state = AircraftState(

@@ -13,9 +13,7 @@ from flightfaux.plants.jsbsim import JSBSimAircraft
 from flightfaux.scenarios.metrics import FlightMonitor
 from flightfaux.scenarios.schema import CONTROL_HZ, Scenario
 from flightfaux.sim.loop import Result
-from flightfaux.sim.references import TableReference
 from flightfaux.sim.rows import RowRecorder
-from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 
 
 @dataclass
@@ -25,7 +23,7 @@ class FlightSetup:
     scenario: Scenario
     plant: JSBSimAircraft
     policy: Cascade
-    reference: TableReference
+    reference: object  # TableReference or MissionReference
     recorder: RowRecorder
     monitor: FlightMonitor
     steps: int
@@ -63,18 +61,16 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
                      for g in a.gusts])
     uav, rho = plant.params, isa_density_kgpm3(f.altitude_m)
 
-    commands = m.commands(scenario, uav, steps, dt)
-    reference = TableReference(
-        dual_loop.reference_table(uav, rho, commands.phi_rad, commands.psi_rad, commands.h_m,
-                                  commands.airspeed_mps), dual_loop.REFERENCE_NAMES)
+    reference, events = m.reference(scenario, uav, rho, steps, dt)
     policy = dual_loop.autopilot(c.kind, uav, rho, dt, update_every=update_every,
                                  weights=weights, compiled=compiled)
-    recorder = RowRecorder(FLIGHT_COLUMNS, measurement=plant.names, reference=reference.names,
+    recorder = RowRecorder(m.columns, measurement=plant.names, reference=reference.names,
                            inputs=plant.input_names, diagnostics=policy.diagnostic_names)
-    monitor = FlightMonitor(FLIGHT_COLUMNS, dt, scenario.settle_s, commands.events,
-                            lambda result: failure_text(result, dt))
+    monitor = FlightMonitor(m.columns, dt, scenario.settle_s, events,
+                            lambda result: failure_text(result, dt), keep=m.kept_columns,
+                            watch=m.watcher(dt))
     meta = {
-        "columns": FLIGHT_COLUMNS, "scenario": scenario.name, "controller": c.kind,
+        "columns": m.columns, "scenario": scenario.name, "controller": c.kind,
         "limits": {"aileron_rad": uav.aileron_max_rad, "elevator_rad": uav.elevator_max_rad,
                    "rudder_rad": uav.rudder_max_rad, "thrust_n": uav.thrust_max_n},
         "params": {"gain_update_hz": c.gain_update_hz, "airspeed_mps": f.airspeed_mps,

@@ -20,13 +20,21 @@ class FlightMonitor:
     """Errors over every control step after ``settle_s``; events by block (:func:`sim.loop.run`).
 
     ``events``: the maneuver's (step, text).  ``failure_text(result)`` words a failure.
+    ``keep``: columns kept whole, every control step from the start (:meth:`column`), for a
+    maneuver's own metrics.  ``watch``: (column, fn), fn(k0, values) -> events the column's
+    values show (a mission's leg changes).
     """
 
-    def __init__(self, columns, dt_s: float, settle_s: float, events=(), failure_text=None):
-        missing = [c for c in NEEDS if c not in columns]
+    def __init__(self, columns, dt_s: float, settle_s: float, events=(), failure_text=None,
+                 keep=(), watch=None):
+        watched = (watch[0],) if watch else ()
+        missing = [c for c in (*NEEDS, *keep, *watched) if c not in columns]
         if missing:
             raise ValueError(f"FlightMonitor: the rows lack {', '.join(missing)}")
-        self.col = {name: columns.index(name) for name in NEEDS}
+        self.col = {name: columns.index(name) for name in (*NEEDS, *keep, *watched)}
+        self.watch = watch
+        self.keep = tuple(keep)
+        self._whole: dict[str, list[np.ndarray]] = {name: [] for name in keep}
         self.dt_s, self.settle_s = dt_s, settle_s
         self.events = sorted(events)
         self.failure_text = failure_text
@@ -43,6 +51,8 @@ class FlightMonitor:
         sat = rows[:, c["saturated"]] != 0.0
         self.steps += len(rows)
         self.saturated += int(sat.sum())
+        for name in self.keep:
+            self._whole[name].append(rows[:, c[name]].copy())
         # The wind integrated step by step (a running sum from the last block's), so that the
         # air-relative track is the ground track less the drift.
         drift = [np.cumsum(np.concatenate([[carry], rows[:, c[w]] * dt]))[1:]
@@ -58,6 +68,8 @@ class FlightMonitor:
             self._kept["e"].append(r[:, c["east_m"]] - drift[1][late])
         out = [(step * dt, text, "info") for step, text in self.events
                if k0 <= step < k0 + len(rows)]
+        if self.watch is not None:
+            out += self.watch[1](k0, rows[:, c[self.watch[0]]])
         for ts in t[sat]:
             if ts - self._last_saturated_s > SATURATION_GAP_S:
                 out.append((float(ts), "control saturated", "warning"))
@@ -76,6 +88,11 @@ class FlightMonitor:
 
     def kept(self, name: str) -> np.ndarray:
         parts = self._kept[name]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def column(self, name: str) -> np.ndarray:
+        """A kept column, every control step flown."""
+        parts = self._whole[name]
         return np.concatenate(parts) if parts else np.zeros(0)
 
     def air_track(self) -> tuple[np.ndarray, np.ndarray]:

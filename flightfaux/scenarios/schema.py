@@ -16,9 +16,14 @@ from typing import Union, get_type_hints
 import msgspec
 
 from flightfaux.scenarios import maneuvers
+from flightfaux.scenarios.legs import KINDS as LEG_KINDS
+from flightfaux.scenarios.legs import AnyLeg
 from flightfaux.scenarios.maneuvers.base import UAV, Maneuver, ScenarioError
+from flightfaux.scenarios.maneuvers.mission import Mission
 
 CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
+# lqr: the SDRE law with its gains solved once, at the trim of the initial condition.
+CONTROLLERS = ("sdre", "fpre", "lqr")
 SEVERITIES = ("light", "moderate", "severe")
 # A gust's wind at most half the UAV's 40 m/s cruise (20 m/s, as the steady wind's): one from
 # behind leaves 20 m/s of airspeed, just above the 18 m/s stall.
@@ -84,6 +89,11 @@ class Scenario(msgspec.Struct, frozen=True):
         return self.maneuver.bank_deg(self)
 
     @property
+    def atmosphere_wind_mps(self) -> float:
+        """The steady wind's speed over the ground (horizontal), m/s."""
+        return math.hypot(self.atmosphere.wind_north_mps, self.atmosphere.wind_east_mps)
+
+    @property
     def settle_s(self) -> float:
         """When the metrics start: [flight] settle_s, or the maneuver's default."""
         f = self.flight
@@ -121,11 +131,14 @@ def validate(s: Scenario) -> None:
     """Refuse what the aircraft cannot fly or the program cannot honour; one line naming the key."""
     w = s.name
     f, a, c = s.flight, s.atmosphere, s.controller
-    for section in (f, s.maneuver, a, c):
+    legs = getattr(s.maneuver, "legs", ())
+    for label, section in ((None, f), (None, s.maneuver), (None, a), (None, c),
+                           *((f"[[legs]] {i + 1}", leg) for i, leg in enumerate(legs))):
         for key in section.__struct_fields__:
             value = getattr(section, key)
             _check(not isinstance(value, float) or math.isfinite(value), w,
-                   f"[{_section_name(section)}] {key} = {value} is not a finite number")
+                   f"{label or '[' + _section_name(section) + ']'} {key} = {value} is not a "
+                   "finite number")
     _check(f.duration_s > 0, w, f"[flight] duration_s must be positive, got {f.duration_s}")
     _check(f.airspeed_mps >= UAV.stall_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} "
            f"is below the {UAV.stall_speed_mps:g} m/s stall speed")
@@ -151,11 +164,13 @@ def validate(s: Scenario) -> None:
         _check(abs(getattr(a, key)) <= 20.0, w, f"[atmosphere] {key} = {getattr(a, key)} exceeds "
                f"20 m/s")
     _check_gusts(s)
-    _check(c.kind in ("sdre", "fpre"), w, f"[controller] kind = {c.kind!r}; choose 'sdre' or 'fpre'")
+    _check(c.kind in CONTROLLERS, w, f"[controller] kind = {c.kind!r}; choose one of "
+           f"{', '.join(CONTROLLERS)}")
     _check(0 < c.gain_update_hz <= CONTROL_HZ, w, f"[controller] gain_update_hz = "
            f"{c.gain_update_hz} must be in (0, {CONTROL_HZ:g}]")
     _check(c.kind == "sdre" or c.gain_update_hz == CONTROL_HZ, w,
-           "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step")
+           "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step "
+           "and LQR solves it once")
 
 
 def _check_gusts(s: Scenario) -> None:
@@ -194,9 +209,10 @@ _AT = re.compile(r" - at `\$\.?([\w.\[\]]*)`$")
 _ITEM = re.compile(r" - at `\$\.(\w+)\[(\d+)\]")  # e.g. gusts[1].start_s: in [[atmosphere.gusts]]
 
 
-def _decode(section: str, cls, table, where: str, label: str | None = None):
+def _decode(section: str, cls, table, where: str, label: str | None = None, kinds=None):
     """A TOML table as the section's structure; msgspec's complaint rephrased to name the key
-    (``label``: how messages name the table, "[section]" by default)."""
+    (``label``: how messages name the table, "[section]" by default; ``kinds``: the names
+    its ``kind`` may take, the maneuvers' by default)."""
     label = label or f"[{section}]"
     if not isinstance(table, dict):
         raise ScenarioError(f"{where}: {label} must be a table")
@@ -221,7 +237,7 @@ def _decode(section: str, cls, table, where: str, label: str | None = None):
         message = text[:at.start()] if at else text
         if key == "kind":
             raise ScenarioError(f"{where}: {label} kind = {table.get('kind')!r}; choose one of "
-                                f"{', '.join(maneuvers.kinds())}") from None
+                                f"{', '.join(kinds or maneuvers.kinds())}") from None
         place = f"{label} {key}" if key else label  # no key: the table's own (a missing key)
         raise ScenarioError(f"{where}: {place}: {message[0].lower()}{message[1:]}") from None
 
@@ -235,17 +251,33 @@ def parse(text: str, name: str) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{name}: not valid TOML ({exc})") from None
-    unknown = set(data) - set(SECTIONS)
+    unknown = set(data) - set(SECTIONS) - {"legs"}
     if unknown:
         raise ScenarioError(f"{name}: unknown section [{sorted(unknown)[0]}] "
-                            f"(known: {', '.join(SECTIONS)})")
+                            f"(known: {', '.join(SECTIONS)}, [[legs]])")
     table = data.get("maneuver", {})
     if isinstance(table, dict):
         table = {"kind": DEFAULT_MANEUVER, **table}
     parts = {sec: _decode(sec, cls, data.get(sec, {}), name) for sec, cls in SECTIONS.items()
              if sec != "maneuver"}
     kinds = tuple(maneuvers.kinds().values())
-    parts["maneuver"] = _decode("maneuver", Union[kinds] if len(kinds) > 1 else kinds[0], table, name)
+    if "legs" in data:
+        parts["maneuver"] = _mission(data, name)
+    else:
+        parts["maneuver"] = _decode("maneuver", Union[kinds] if len(kinds) > 1 else kinds[0],
+                                    table, name)
     s = Scenario(name=name, **parts)
     validate(s)
     return s
+
+
+def _mission(data: dict, name: str) -> Mission:
+    """The ``[[legs]]`` of a scenario as its mission."""
+    tables = data["legs"]
+    if "maneuver" in data:
+        raise ScenarioError(f"{name}: give [maneuver] or [[legs]], not both")
+    if not isinstance(tables, list) or not tables:
+        raise ScenarioError(f"{name}: [[legs]] must be one or more tables")
+    return Mission(legs=tuple(
+        _decode("legs", AnyLeg, table, name, f"[[legs]] {i + 1}", tuple(LEG_KINDS))
+        for i, table in enumerate(tables)))

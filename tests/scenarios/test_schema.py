@@ -39,5 +39,5 @@ def test_replace_checks_again():
     assert s.replace(flight={"duration_s": 30.0}).flight.duration_s == 30.0
     with pytest.raises(ScenarioError, match="duration_s must be positive"):
         s.replace(flight={"duration_s": -1.0})
-    with pytest.raises(ScenarioError, match="choose 'sdre' or 'fpre'"):
+    with pytest.raises(ScenarioError, match="choose one of sdre, fpre, lqr"):
         s.with_overrides(controller="pid")

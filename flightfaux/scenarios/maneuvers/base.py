@@ -7,7 +7,10 @@ from typing import NamedTuple
 import msgspec
 import numpy as np
 
+from flightfaux.autopilot import dual_loop
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.sim.references import TableReference
+from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 
 #: The aircraft every scenario flies: its limits bound what a scenario may ask.
 UAV = TacticalUAV()
@@ -52,9 +55,25 @@ class Maneuver(msgspec.Struct, frozen=True, forbid_unknown_fields=True, tag_fiel
     def commands(self, scenario, uav: TacticalUAV, steps: int, dt_s: float) -> Commands:
         raise NotImplementedError(f"maneuver {self.kind!r} must implement commands")
 
-    def metrics(self, monitor) -> dict:
+    #: The telemetry's columns for this maneuver; the monitor keeps ``kept_columns`` whole.
+    columns = FLIGHT_COLUMNS
+    kept_columns: tuple[str, ...] = ()
+
+    def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float):
+        """The autopilot's reference for this maneuver and its events: by default the
+        :meth:`commands` tabulated with the steady-turn feed-forward of each step."""
+        c = self.commands(scenario, uav, steps, dt_s)
+        table = dual_loop.reference_table(uav, rho_kgpm3, c.phi_rad, c.psi_rad, c.h_m,
+                                          c.airspeed_mps)
+        return TableReference(table, dual_loop.REFERENCE_NAMES), c.events
+
+    def metrics(self, monitor, scenario) -> dict:
         """The kind's own summary metrics from the flight's monitor (beyond the common ones)."""
         return {}
+
+    def watcher(self, dt_s: float):
+        """(column, fn) for events the rows show as the flight goes, fn(k0, column's values)
+        -> [(t_s, text, level)]; or None."""
 
     def params(self) -> dict[str, float]:
         """Numbers a ground station shows as parameters."""
