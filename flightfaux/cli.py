@@ -142,6 +142,8 @@ def _print_summary(s: dict) -> None:
           f"{100 * s['saturation_fraction']:.1f} %")
     for i, leg in enumerate(s.get("legs", ()), 1):
         reached = {True: ", reached", False: ", MISSED"}.get(leg.get("reached"), "")
+        if leg["kind"] == "waypoint" and leg.get("reached") is None:
+            reached = ", not reached by the end of the flight"
         print(f"  leg {i} {leg['kind']}: {fmt(leg['start_s'], '.1f')}-{fmt(leg['end_s'], '.1f')} s"
               f"{reached}; path error max {fmt(leg['path_error_m_max'], '.1f')} m (rms "
               f"{fmt(leg['path_error_m_rms'], '.1f')}) from {fmt(leg['captured_s'], '.1f')} s")

@@ -64,7 +64,7 @@ def flight_summary(setup: FlightSetup, result: Result) -> dict:
         "duration_s": f.duration_s, "flown_s": flown_s, "settle_s": s.settle_s,
         "gain_update_hz": c.gain_update_hz, "completed": result.completed,
         "failure": failure_text(result, dt),
-        **setup.monitor.summary(), **s.maneuver.metrics(setup.monitor, s),
+        **setup.monitor.summary(), **s.maneuver.metrics(setup),
         "riccati_failures": float(setup.policy.failures),
         "wall_time_s": wall, "realtime_factor": flown_s / wall if wall > 0 else None,
         "weights": asdict(setup.weights), "events": setup.monitor.emitted,

@@ -115,6 +115,7 @@ _WIND_N, _WIND_E = StateIndex.wind_north_mps, StateIndex.wind_east_mps
 class GuidanceState(NamedTuple):
     legs: np.ndarray         # (legs, LEG_COLUMNS)
     g: np.ndarray            # the guidance's state, G_*
+    path: np.ndarray         # (legs + 1, 7): each leg's path as flown so far (planned_paths)
     r: np.ndarray            # this step's reference, NAMES
     trims: np.ndarray        # (airspeeds, banks, 10): theta, v w p q r, da de dr thrust_n
     airspeeds: np.ndarray    # the trims' airspeed grid, ascending
@@ -163,6 +164,7 @@ def _begin_leg(s, i, k, y):
     g, legs = s.g, s.legs
     n, e = y[_N], y[_E]
     g[G_LEG], g[G_T0], g[G_TRAVEL], g[G_INT] = i, k * s.dt_s, 0.0, 0.0
+    s.path[i, 5:] = 0.0
     course = g[G_EXIT]
     kind = legs[i, L_KIND] if i < legs.shape[0] else STRAIGHT
     if kind == STRAIGHT:
@@ -289,6 +291,7 @@ def refer(s, k, t, y):
     if k == 0:  # a (re)start: the flight's initial condition
         g[G_EXIT], g[G_H], g[G_HDOT], g[G_V] = s.start[0], s.start[1], 0.0, s.start[2]
         g[G_REACHED] = 0.0
+        s.path[:, :] = math.nan
         g[G_ALT_TARGET], g[G_V_TARGET], g[G_WN], g[G_WE] = s.start[1], s.start[2], y[_WIND_N], y[_WIND_E]
         _begin_leg(s, 0, k, y)
     g[G_K] = k
@@ -326,6 +329,9 @@ def refer(s, k, t, y):
         chi_d = g[G_A2] - CHI_INF_RAD * (2.0 / math.pi) * math.atan(ke) - _integral(g, err, dt)
         chidot = -CHI_INF_RAD * (2.0 / math.pi) * K_LINE_PER_M / (1.0 + ke * ke) * (-vn * sq + ve * cq)
         captured = along >= g[G_CAPTURE]
+        path = s.path[i]
+        path[0], path[1], path[2], path[3], path[4] = 1.0, g[G_A0], g[G_A1], g[G_A2], 0.0
+        path[6] = max(path[6], along, g[G_LEN] if g[G_LEN] < math.inf else 0.0)
     else:
         R, lam = g[G_A2], g[G_LAM]
         dn, de = y[_N] - g[G_A0], y[_E] - g[G_A1]
@@ -338,6 +344,10 @@ def refer(s, k, t, y):
         chidot = gammadot + lam * K_ORBIT / R / (1.0 + ke * ke) * ddot
         half = min(CAPTURE_TURN_RAD, 0.5 * s.legs[i, L_ANGLE]) if i < s.legs.shape[0] else CAPTURE_TURN_RAD
         captured = g[G_TRAVEL] >= half
+        if i >= s.legs.shape[0] or s.legs[i, L_KIND] != WAYPOINT:  # a fillet is not drawn
+            path = s.path[i]
+            path[0], path[1], path[2], path[3], path[4] = 0.0, g[G_A0], g[G_A1], R, lam
+            path[5], path[6] = g[G_GAMMA] - lam * g[G_TRAVEL], g[G_TRAVEL]
     # Airspeed and altitude towards the leg's targets at bounded rates.
     step_v = AIRSPEED_RATE_MPS2 * dt
     g[G_V] += min(max(g[G_V_TARGET] - g[G_V], -step_v), step_v)
@@ -404,13 +414,30 @@ class MissionReference:
         airspeeds, banks, trims = trim_grid(params, rho_kgpm3, speeds, BANK_LIMIT_RAD)
         g = np.zeros(STATE_SIZE)
         g[G_K] = -1.0
-        self.state = GuidanceState(legs, g, np.zeros(len(NAMES)), trims, airspeeds, banks,
+        path = np.full((legs.shape[0] + 1, 7), np.nan)
+        self.state = GuidanceState(legs, g, path, np.zeros(len(NAMES)), trims, airspeeds, banks,
                                    np.array([heading_rad, altitude_m, airspeed_mps]),
                                    params.g_mps2, params.mass_kg, BANK_LIMIT_RAD, float(dt_s),
                                    np.zeros(0))
 
     def __call__(self, k, t, y):
         return refer(self.state, k, t, y)
+
+    def planned_paths(self) -> list[dict | None]:
+        """Each leg's path (then the line held after the mission) as the guidance set it,
+        in metres north and east: a line from its origin along its course, as far as it
+        was planned or flown; or an arc of a circle from its start bearing, as far as it
+        was flown (angles in rad, direction +1 clockwise); None for a leg never begun."""
+        out = []
+        for kind, a0, a1, a2, lam, start, extent in self.state.path.tolist():
+            if math.isnan(kind):
+                out.append(None)
+            elif kind == 1.0:
+                out.append({"line": {"from_m": [a0, a1], "course_rad": a2, "length_m": extent}})
+            else:
+                out.append({"arc": {"centre_m": [a0, a1], "radius_m": a2, "direction": lam,
+                                    "start_rad": start, "angle_rad": extent}})
+        return out
 
     def kernels(self):
         return refer, self.state

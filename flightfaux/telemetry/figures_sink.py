@@ -45,4 +45,5 @@ class FiguresSink(Sink):
         if not any(len(block) for block in rows):
             return  # a run that failed at once: nothing to draw
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        self.files = write_flight_figures(np.concatenate(rows), self.out_dir, self._title)
+        paths = [leg.get("path") for leg in summary.get("legs", ())]
+        self.files = write_flight_figures(np.concatenate(rows), self.out_dir, self._title, paths)

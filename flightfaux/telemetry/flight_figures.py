@@ -37,12 +37,33 @@ def _panel(rows, title, specs, path: Path):
     return path.name
 
 
-def write_flight_figures(rows: np.ndarray, out_dir: Path | str, title: str) -> list[str]:
-    """Write the PNGs into ``out_dir``; returns their file names."""
+def path_points(path: dict) -> tuple[np.ndarray, np.ndarray]:
+    """North and east of a planned path (a summary's leg ``path``: a line or an arc), sampled."""
+    if "line" in path:
+        line = path["line"]
+        s = np.array([0.0, line["length_m"]])
+        return (line["from_m"][0] + s * np.cos(line["course_rad"]),
+                line["from_m"][1] + s * np.sin(line["course_rad"]))
+    arc = path["arc"]
+    angle = arc["start_rad"] + arc["direction"] * np.linspace(0.0, arc["angle_rad"], 181)
+    return (arc["centre_m"][0] + arc["radius_m"] * np.cos(angle),
+            arc["centre_m"][1] + arc["radius_m"] * np.sin(angle))
+
+
+def write_flight_figures(rows: np.ndarray, out_dir: Path | str, title: str,
+                         paths=()) -> list[str]:
+    """Write the PNGs into ``out_dir``; returns their file names.  ``paths``: a mission's
+    planned paths, drawn under the ground track (None for a leg not flown)."""
     out = Path(out_dir)
     files = []
     fig, ax = plt.subplots(figsize=(6, 5.5))
-    ax.plot(rows[:, INDEX["east_m"]], rows[:, INDEX["north_m"]], lw=1)
+    planned = [path_points(p) for p in paths if p is not None]
+    for i, (north, east) in enumerate(planned):
+        ax.plot(east, north, "k--", lw=0.8, label="planned path" if i == 0 else None)
+    ax.plot(rows[:, INDEX["east_m"]], rows[:, INDEX["north_m"]], lw=1,
+            label="flown" if planned else None)
+    if planned:
+        ax.legend(fontsize=7, loc="best")
     ax.set_xlabel("East, Y (m)")
     ax.set_ylabel("North, X (m)")
     ax.set_aspect("equal", adjustable="datalim")

@@ -67,8 +67,9 @@ class Maneuver(msgspec.Struct, frozen=True, forbid_unknown_fields=True, tag_fiel
                                           c.airspeed_mps)
         return TableReference(table, dual_loop.REFERENCE_NAMES), c.events
 
-    def metrics(self, monitor, scenario) -> dict:
-        """The kind's own summary metrics from the flight's monitor (beyond the common ones)."""
+    def metrics(self, setup) -> dict:
+        """The kind's own summary metrics from the flight (its :class:`FlightSetup` after the
+        run: the monitor, the reference), beyond the common ones."""
         return {}
 
     def watcher(self, dt_s: float):

@@ -103,8 +103,8 @@ class CoordinatedTurn(Maneuver, tag="coordinated-turn"):
                  f"bank {math.degrees(abs(bank)):.0f} deg")
         return Commands(phi, psi, np.full(steps, f.altitude_m), f.airspeed_mps, (entry,))
 
-    def metrics(self, monitor, scenario) -> dict:
-        north, east = monitor.air_track()
+    def metrics(self, setup) -> dict:
+        north, east = setup.monitor.air_track()
         return {"turn_radius_m": fit_circle_radius_m(north, east) if north.size >= 3 else None,
                 "radius_cmd_m": self.radius_m}
 

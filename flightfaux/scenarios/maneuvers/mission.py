@@ -67,16 +67,18 @@ class Mission(Maneuver, tag="mission"):
     def watcher(self, dt_s: float):
         return "leg", LegEvents(self.legs, dt_s)
 
-    def metrics(self, monitor, scenario) -> dict:
+    def metrics(self, setup) -> dict:
+        monitor, scenario = setup.monitor, setup.scenario
+        paths = setup.reference.planned_paths()
         cols = {name: monitor.column(name) for name in KEPT}
         table = mission_legs.leg_table(scenario, self.legs)
         dt = monitor.dt_s
         out = []
         for i, leg in enumerate(self.legs):
             on = cols["leg"] == i
-            entry = {"kind": leg.kind, "start_s": None, "end_s": None}
+            entry = {"kind": leg.kind, "start_s": None, "end_s": None, "path": paths[i]}
             if leg.kind == "waypoint":
-                entry["reached"] = False
+                entry["reached"] = None  # not begun
             if on.any():
                 idx = np.flatnonzero(on)
                 entry["start_s"] = float(cols["t_s"][idx[0]])
@@ -85,8 +87,9 @@ class Mission(Maneuver, tag="mission"):
                     # The guidance counts the points reached; the step that reaches one is
                     # already the next leg's (it switches before the row is recorded).
                     after = min(idx[-1] + 1, on.size - 1)
-                    entry["reached"] = bool(cols["waypoints_reached"][after]
-                                            > cols["waypoints_reached"][idx[0]])
+                    entry["reached"] = (bool(cols["waypoints_reached"][after]
+                                             > cols["waypoints_reached"][idx[0]])
+                                        if idx[-1] + 1 < on.size else None)  # None: still on
                     near = slice(idx[0], after + 1)
                     entry["closest_m"] = float(np.min(np.hypot(
                         cols["north_m"][near] - table[i, guidance.L_NORTH],

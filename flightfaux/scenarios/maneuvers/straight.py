@@ -22,5 +22,5 @@ class Straight(Maneuver, tag="straight"):
         return Commands(np.zeros(steps), np.full(steps, math.radians(f.heading_deg)),
                         np.full(steps, f.altitude_m), f.airspeed_mps)
 
-    def metrics(self, monitor, scenario) -> dict:
+    def metrics(self, setup) -> dict:
         return {"turn_radius_m": None, "radius_cmd_m": None}
