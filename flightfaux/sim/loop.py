@@ -75,7 +75,7 @@ def _check(plant, y):
 
 
 def _refer(reference, k, t, y):
-    return reference(k, t, y)
+    return reference(k, t, y.y)  # the measurement, as the compiled step hands it on
 
 
 def _decide(policy, k, t, y, r, d):

@@ -76,7 +76,8 @@ class Mission(Maneuver, tag="mission"):
         out = []
         for i, leg in enumerate(self.legs):
             on = cols["leg"] == i
-            entry = {"kind": leg.kind, "start_s": None, "end_s": None, "path": paths[i]}
+            entry = {"kind": leg.kind, "start_s": None, "end_s": None, "path": paths[i],
+                     "captured_s": None, **_errors(cols, on & False)}
             if leg.kind == "waypoint":
                 entry["reached"] = None  # not begun
             if on.any():
