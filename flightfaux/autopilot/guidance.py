@@ -436,7 +436,8 @@ class MissionReference:
                 out.append({"line": {"from_m": [a0, a1], "course_rad": a2, "length_m": extent}})
             else:
                 out.append({"arc": {"centre_m": [a0, a1], "radius_m": a2, "direction": lam,
-                                    "start_rad": start, "angle_rad": extent}})
+                                    "start_rad": math.remainder(start, 2 * math.pi),
+                                    "angle_rad": extent}})
         return out
 
     def kernels(self):
