@@ -141,6 +141,9 @@ def _print_summary(s: dict) -> None:
           f"{fmt(s['bank_error_rms_deg'], '.2f')} deg{radius}, saturated "
           f"{100 * s['saturation_fraction']:.1f} %")
     for i, leg in enumerate(s.get("legs", ()), 1):
+        if leg["start_s"] is None:
+            print(f"  leg {i} {leg['kind']}: not begun")
+            continue
         reached = {True: ", reached", False: ", MISSED"}.get(leg.get("reached"), "")
         if leg["kind"] == "waypoint" and leg.get("reached") is None:
             reached = ", not reached by the end of the flight"

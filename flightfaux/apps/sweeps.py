@@ -181,7 +181,7 @@ def flight_point(p: dict) -> dict:
 
     s = fly(scenarios.load(p["scenario"]).with_overrides(seed=p["seed"],
                                                          duration_s=p["duration_s"]))
-    return {"converged": s["completed"], **{m: s[m] for m in FLIGHT_METRICS},
+    return {"converged": s["completed"], **{m: s.get(m) for m in FLIGHT_METRICS},
             "failure": s["failure"]}
 
 
