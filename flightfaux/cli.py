@@ -72,6 +72,13 @@ def _fly(args) -> int:
             seed=args.seed)
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
+    if args.commands is not None:
+        from flightfaux.scenarios.commands import check_log
+
+        try:
+            check_log(args.commands, scenario)
+        except ValueError as exc:
+            raise UsageError(f"flightfaux fly: {exc}") from None
     from flightfaux.apps.flight import fly
 
     out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
@@ -80,7 +87,7 @@ def _fly(args) -> int:
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
     _warn_first_compile()
-    summary = fly(scenario, out, sinks=list(sinks.values()))
+    summary = fly(scenario, out, sinks=list(sinks.values()), commands=args.commands)
     _print_summary(summary)
     return 0 if summary["completed"] else 1
 
@@ -178,6 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override [atmosphere] kind")
     fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")
     fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
+    fl.add_argument("--commands", metavar="CSV",
+                    help="replay a ground station's commands (a run's commands.csv) at the steps "
+                         "they were flown: the same flight again, no ground station needed")
     fl.add_argument("--out", metavar="DIR", help="output folder (default out/SCENARIO-CONTROLLER)")
     _add_sink_options(fl, "fly")
     fl.set_defaults(func=_fly)

@@ -63,12 +63,14 @@ LEG_COLUMNS = 11
 
 # What the guidance adds to the autopilot's reference, for the telemetry: the active leg
 # (the number of legs once the mission is over), the signed path error (cross-track for
-# lines, d - R for circles), whether the path is captured, the course commanded and flown.
+# lines, d - R for circles), whether the path is captured, the course commanded and flown,
+# the waypoints reached so far, and the plan (0: the scenario's mission; each command that
+# gives a new one counts up).
 GUIDANCE_NAMES = ("leg", "path_error_m", "path_captured", "course_cmd_rad", "course_rad",
-                  "waypoints_reached")
+                  "waypoints_reached", "plan")
 NAMES = REFERENCE_NAMES + GUIDANCE_NAMES
-_LEG, _PATH_ERROR, _CAPTURED, _COURSE_CMD, _COURSE, _REACHED = range(len(REFERENCE_NAMES),
-                                                                     len(NAMES))
+_LEG, _PATH_ERROR, _CAPTURED, _COURSE_CMD, _COURSE, _REACHED, _PLAN = range(len(REFERENCE_NAMES),
+                                                                            len(NAMES))
 
 # Gains of the fields: at 40 m/s a line is approached at 60 deg from far away and
 # converges with a time constant of 1 / (V chi_inf (2/pi) k_line) = 2.5 s once near.
@@ -102,8 +104,10 @@ INTEGRAL_MAX_RAD = math.radians(20.0)
 # The guidance's own state (one float array).
 (G_K, G_LEG, G_T0, G_LINE, G_A0, G_A1, G_A2, G_LAM, G_LEN, G_TRAVEL, G_GAMMA, G_EXIT,
  G_H, G_HDOT, G_V, G_WN, G_WE, G_ALT_TARGET, G_V_TARGET, G_CLIMB, G_INT,
- G_REACHED, G_FILLET_R, G_FILLET_EXIT, G_CAPTURE) = range(25)
-STATE_SIZE = 25
+ G_REACHED, G_FILLET_R, G_FILLET_EXIT, G_CAPTURE, G_NLEGS, G_PLAN, G_RESTART,
+ G_FIRST) = range(29)
+STATE_SIZE = 29
+MAX_LEGS = 256  # the most legs a plan may have (a ground station's mission included)
 ENDED, REACHED, MISSED = 1, 2, 3  # how a leg ends
 
 _N, _E, _H = StateIndex.north_m, StateIndex.east_m, StateIndex.h_m
@@ -113,9 +117,10 @@ _WIND_N, _WIND_E = StateIndex.wind_north_mps, StateIndex.wind_east_mps
 
 
 class GuidanceState(NamedTuple):
-    legs: np.ndarray         # (legs, LEG_COLUMNS)
+    legs: np.ndarray         # (MAX_LEGS, LEG_COLUMNS): the plan flown, its first G_NLEGS rows
+    mission: np.ndarray      # (legs, LEG_COLUMNS): the scenario's own, flown from step 0
     g: np.ndarray            # the guidance's state, G_*
-    path: np.ndarray         # (legs + 1, 7): each leg's path as flown so far (planned_paths)
+    path: np.ndarray         # (MAX_LEGS + 1, 7): each leg's path as flown so far (planned_paths)
     r: np.ndarray            # this step's reference, NAMES
     trims: np.ndarray        # (airspeeds, banks, 10): theta, v w p q r, da de dr thrust_n
     airspeeds: np.ndarray    # the trims' airspeed grid, ascending
@@ -135,11 +140,18 @@ def wrap(angle):
 
 
 @kernel(inline=True)
+def _count(s):
+    """The number of legs of the plan flown."""
+    return int(s.g[G_NLEGS])
+
+
+@kernel(inline=True)
 def _waypoint_line(s, i, n, e):
-    """Waypoint leg i's line: from the last waypoint, or from (n, e) if it was not one."""
+    """Waypoint leg i's line: from the last waypoint, or from (n, e) if it was not one or the
+    plan starts at this leg."""
     g, legs = s.g, s.legs
     n0, e0 = n, e
-    if i > 0 and legs[i - 1, L_KIND] == WAYPOINT:
+    if i > int(g[G_FIRST]) and legs[i - 1, L_KIND] == WAYPOINT:
         n0, e0 = legs[i - 1, L_NORTH], legs[i - 1, L_EAST]
     dn, de = legs[i, L_NORTH] - n0, legs[i, L_EAST] - e0
     g[G_LINE], g[G_A0], g[G_A1], g[G_A2] = 1.0, n0, e0, math.atan2(de, dn)
@@ -166,7 +178,7 @@ def _begin_leg(s, i, k, y):
     g[G_LEG], g[G_T0], g[G_TRAVEL], g[G_INT] = i, k * s.dt_s, 0.0, 0.0
     s.path[i, 5:] = 0.0
     course = g[G_EXIT]
-    kind = legs[i, L_KIND] if i < legs.shape[0] else STRAIGHT
+    kind = legs[i, L_KIND] if i < _count(s) else STRAIGHT
     if kind == STRAIGHT:
         g[G_LINE], g[G_A0], g[G_A1], g[G_A2], g[G_LEN] = 1.0, n, e, course, math.inf
         g[G_CAPTURE] = CAPTURE_LINE_M
@@ -190,7 +202,7 @@ def _begin_leg(s, i, k, y):
         else:
             _set_circle(s, legs[i, L_NORTH], legs[i, L_EAST], radius, lam, n, e)
     g[G_FILLET_R] = 0.0
-    if i < legs.shape[0]:
+    if i < _count(s):
         if not math.isnan(legs[i, L_ALTITUDE]):
             g[G_ALT_TARGET] = legs[i, L_ALTITUDE]
         if not math.isnan(legs[i, L_AIRSPEED]):
@@ -207,7 +219,7 @@ def _fillet_lead_m(s, i):
     the corner is too sharp for an arc (the field then turns)."""
     g, legs = s.g, s.legs
     g[G_FILLET_R] = 0.0
-    if i + 1 >= legs.shape[0] or legs[i + 1, L_KIND] != WAYPOINT:
+    if i + 1 >= _count(s) or legs[i + 1, L_KIND] != WAYPOINT:
         return 0.0
     dn, de = legs[i + 1, L_NORTH] - legs[i, L_NORTH], legs[i + 1, L_EAST] - legs[i, L_EAST]
     half = 0.5 * abs(wrap(math.atan2(de, dn) - g[G_A2]))
@@ -227,7 +239,7 @@ def _leg_over(s, k, y):
     mission goes on."""
     g, legs = s.g, s.legs
     i = int(g[G_LEG])
-    if i >= legs.shape[0]:
+    if i >= _count(s):
         return 0
     kind = legs[i, L_KIND]
     if kind == WAYPOINT:
@@ -290,8 +302,11 @@ def refer(s, k, t, y):
         return r, s.disturbance
     if k == 0:  # a (re)start: the flight's initial condition
         g[G_EXIT], g[G_H], g[G_HDOT], g[G_V] = s.start[0], s.start[1], 0.0, s.start[2]
-        g[G_REACHED] = 0.0
+        g[G_REACHED], g[G_PLAN], g[G_RESTART] = 0.0, 0.0, 0.0
+        g[G_NLEGS] = s.mission.shape[0]
+        s.legs[:s.mission.shape[0]] = s.mission
         s.path[:, :] = math.nan
+        g[G_FIRST] = 0.0
         g[G_ALT_TARGET], g[G_V_TARGET], g[G_WN], g[G_WE] = s.start[1], s.start[2], y[_WIND_N], y[_WIND_E]
         _begin_leg(s, 0, k, y)
     g[G_K] = k
@@ -307,6 +322,10 @@ def refer(s, k, t, y):
     a = dt / WIND_FILTER_S
     g[G_WN] += a * (y[_WIND_N] - g[G_WN])
     g[G_WE] += a * (y[_WIND_E] - g[G_WE])
+    if g[G_RESTART] == 1.0:  # a new plan (a ground station's command), from where it is now
+        g[G_RESTART], g[G_EXIT] = 0.0, math.atan2(ve, vn)
+        s.path[:, :] = math.nan
+        _begin_leg(s, int(g[G_FIRST]), k, y)
     # Travel around a circle, then the end of the leg.
     if g[G_LINE] == 0.0:
         gamma = math.atan2(y[_E] - g[G_A1], y[_N] - g[G_A0])
@@ -342,9 +361,9 @@ def refer(s, k, t, y):
         ddot = (dn * vn + de * ve) / d
         gammadot = (dn * ve - de * vn) / (d * d)
         chidot = gammadot + lam * K_ORBIT / R / (1.0 + ke * ke) * ddot
-        half = min(CAPTURE_TURN_RAD, 0.5 * s.legs[i, L_ANGLE]) if i < s.legs.shape[0] else CAPTURE_TURN_RAD
+        half = min(CAPTURE_TURN_RAD, 0.5 * s.legs[i, L_ANGLE]) if i < _count(s) else CAPTURE_TURN_RAD
         captured = g[G_TRAVEL] >= half
-        if i >= s.legs.shape[0] or s.legs[i, L_KIND] != WAYPOINT:  # a fillet is not drawn
+        if i >= _count(s) or s.legs[i, L_KIND] != WAYPOINT:  # a fillet is not drawn
             path = s.path[i]
             path[0], path[1], path[2], path[3], path[4] = 0.0, g[G_A0], g[G_A1], R, lam
             path[5], path[6] = g[G_GAMMA] - lam * g[G_TRAVEL], g[G_TRAVEL]
@@ -379,7 +398,7 @@ def refer(s, k, t, y):
     r[AIRSPEED - 1] += s.mass_kg * s.g_mps2 * math.sin(gamma_rad)
     r[AIRSPEED] = V
     r[_LEG], r[_PATH_ERROR], r[_CAPTURED] = i, err, 1.0 if captured else 0.0
-    r[_COURSE_CMD], r[_COURSE], r[_REACHED] = wrap(chi_d), chi, g[G_REACHED]
+    r[_COURSE_CMD], r[_COURSE], r[_REACHED], r[_PLAN] = wrap(chi_d), chi, g[G_REACHED], g[G_PLAN]
     return r, s.disturbance
 
 
@@ -403,25 +422,69 @@ def trim_grid(params: TacticalUAV, rho_kgpm3: float, airspeeds_mps, max_bank_rad
 
 class MissionReference:
     """The reference of a mission: legs (rows of :data:`LEG_COLUMNS`) flown by the guidance
-    from the flight's start (heading, altitude, airspeed), for the one loop."""
+    from the flight's start (heading, altitude, airspeed), for the one loop.
+
+    ``airspeeds_mps``: airspeeds beyond the legs' own that the trim table must cover (those
+    a ground station may command).  Between steps (the loop's block boundaries) a new plan
+    replaces the one flown (:meth:`fly`) and targets change (:meth:`set_targets`); step 0
+    flies the scenario's mission again.
+    """
 
     names = NAMES
 
     def __init__(self, legs: np.ndarray, params: TacticalUAV, rho_kgpm3: float, dt_s: float, *,
-                 heading_rad: float, altitude_m: float, airspeed_mps: float):
+                 heading_rad: float, altitude_m: float, airspeed_mps: float, airspeeds_mps=()):
         legs = np.ascontiguousarray(legs, dtype=float).reshape(-1, LEG_COLUMNS)
-        speeds = [airspeed_mps, *legs[~np.isnan(legs[:, L_AIRSPEED]), L_AIRSPEED]]
+        if legs.shape[0] > MAX_LEGS:
+            raise ValueError(f"MissionReference: at most {MAX_LEGS} legs, got {legs.shape[0]}")
+        speeds = [airspeed_mps, *legs[~np.isnan(legs[:, L_AIRSPEED]), L_AIRSPEED], *airspeeds_mps]
         airspeeds, banks, trims = trim_grid(params, rho_kgpm3, speeds, BANK_LIMIT_RAD)
         g = np.zeros(STATE_SIZE)
         g[G_K] = -1.0
-        path = np.full((legs.shape[0] + 1, 7), np.nan)
-        self.state = GuidanceState(legs, g, path, np.zeros(len(NAMES)), trims, airspeeds, banks,
+        plan = np.full((MAX_LEGS, LEG_COLUMNS), np.nan)
+        path = np.full((MAX_LEGS + 1, 7), np.nan)
+        self._paths = None  # the scenario's mission's paths, kept when a command replaces it
+        self.state = GuidanceState(plan, legs, g, path, np.zeros(len(NAMES)), trims, airspeeds,
+                                   banks,
                                    np.array([heading_rad, altitude_m, airspeed_mps]),
                                    params.g_mps2, params.mass_kg, BANK_LIMIT_RAD, float(dt_s),
                                    np.zeros(0))
 
     def __call__(self, k, t, y):
         return refer(self.state, k, t, y)
+
+    def fly(self, legs, first: int = 0) -> None:
+        """Fly the plan ``legs`` (rows of :data:`LEG_COLUMNS`) from its leg ``first``, from the
+        next step on and from where the aircraft is then."""
+        legs = np.asarray(legs, dtype=float).reshape(-1, LEG_COLUMNS)
+        if not 0 < legs.shape[0] <= MAX_LEGS or not 0 <= first < legs.shape[0]:
+            raise ValueError(f"a plan of 1-{MAX_LEGS} legs flown from one of them, got "
+                             f"{legs.shape[0]} from {first}")
+        s, g = self.state, self.state.g
+        if g[G_PLAN] == 0.0:
+            self._paths = self.planned_paths()
+        s.legs[:legs.shape[0]] = legs
+        g[G_NLEGS], g[G_FIRST], g[G_RESTART] = legs.shape[0], first, 1.0
+        g[G_PLAN] += 1.0
+
+    def set_targets(self, *, altitude_m: float = math.nan, airspeed_mps: float = math.nan) -> None:
+        """Change the altitude or airspeed flown to (NaN: unchanged), from the next step on;
+        a later leg's own target replaces it."""
+        g = self.state.g
+        if not math.isnan(altitude_m):
+            g[G_ALT_TARGET] = altitude_m
+        if not math.isnan(airspeed_mps):
+            g[G_V_TARGET] = airspeed_mps
+
+    @property
+    def plan(self) -> int:
+        """0 while the scenario's mission is flown; counts up with each new plan."""
+        return int(self.state.g[G_PLAN])
+
+    def mission_paths(self) -> list[dict | None]:
+        """:meth:`planned_paths` of the scenario's mission (as it was when a command replaced it)."""
+        paths = self._paths if self.plan > 0 else self.planned_paths()
+        return paths[:self.state.mission.shape[0]]
 
     def planned_paths(self) -> list[dict | None]:
         """Each leg's path (then the line held after the mission) as the guidance set it,

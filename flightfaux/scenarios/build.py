@@ -10,6 +10,7 @@ from flightfaux.autopilot.dual_loop import Weights
 from flightfaux.control.cascade import Cascade
 from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.plants.jsbsim import JSBSimAircraft
+from flightfaux.scenarios.commands import COMMAND_AIRSPEEDS_MPS
 from flightfaux.scenarios.metrics import FlightMonitor
 from flightfaux.scenarios.schema import CONTROL_HZ, Scenario
 from flightfaux.sim.loop import Result
@@ -30,6 +31,7 @@ class FlightSetup:
     every: int      # control steps per telemetry row
     meta: dict      # what the sinks are opened with
     weights: Weights
+    commander: object = None  # the Commander of a commanded flight, once it flies
 
 
 def failure_text(result: Result, dt_s: float) -> str | None:
@@ -40,10 +42,12 @@ def failure_text(result: Result, dt_s: float) -> str | None:
     return f"t = {result.stopped_at * dt_s:.2f} s: {why}"
 
 
-def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = True) -> FlightSetup:
+def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = True,
+          commanded: bool = False) -> FlightSetup:
     """The flight of ``scenario``: JSBSim trimmed at its initial condition, in its atmosphere;
     the dual-loop autopilot with its controller; the maneuver's commands completed by the
-    autopilot's steady-turn feed-forward."""
+    autopilot's steady-turn feed-forward.  ``commanded``: a ground station (or its log) may
+    command the flight, so the guidance's trims cover every airspeed it may ask for."""
     f, m, a, c = scenario.flight, scenario.maneuver, scenario.atmosphere, scenario.controller
     dt = 1.0 / CONTROL_HZ
     steps = int(round(f.duration_s * CONTROL_HZ))
@@ -61,7 +65,8 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
                      for g in a.gusts])
     uav, rho = plant.params, isa_density_kgpm3(f.altitude_m)
 
-    reference, events = m.reference(scenario, uav, rho, steps, dt)
+    reference, events = m.reference(scenario, uav, rho, steps, dt,
+                                    COMMAND_AIRSPEEDS_MPS if commanded else ())
     policy = dual_loop.autopilot(c.kind, uav, rho, dt, update_every=update_every,
                                  weights=weights, compiled=compiled)
     recorder = RowRecorder(m.columns, measurement=plant.names, reference=reference.names,

@@ -74,15 +74,16 @@ class FlightMonitor:
             if ts - self._last_saturated_s > SATURATION_GAP_S:
                 out.append((float(ts), "control saturated", "warning"))
             self._last_saturated_s = ts
-        return self._emit(sorted(out, key=lambda e: e[0]))
+        return self.emit(sorted(out, key=lambda e: e[0]))
 
     def end(self, result) -> list[tuple[float, str, str]]:
         if result.completed or self.failure_text is None:
             return []
-        return self._emit([(result.stopped_at * self.dt_s,
+        return self.emit([(result.stopped_at * self.dt_s,
                             f"failure: {self.failure_text(result)}", "error")])
 
-    def _emit(self, events):
+    def emit(self, events):
+        """Keep ``events`` (t_s, text, level) for the summary and return them for the sinks."""
         self.emitted += [{"t_s": t, "text": text, "level": level} for t, text, level in events]
         return events
 

@@ -38,6 +38,7 @@ from flightfaux.sim.parts import structure
 from flightfaux.sim.sink import SinkSet
 
 BLOCK_STEPS = 600  # steps between hand-overs to the sinks (5 s of flight at 120 Hz)
+LIVE_BLOCK_STEPS = 12  # with a live command source: commands are taken every 0.1 s of flight
 
 
 def step(k, t, parts):
@@ -129,7 +130,7 @@ class Result:
 def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet | None = None,
         meta: dict | None = None, monitor=None, every: int = 1,
         summarise: Callable[[Result], dict] | None = None, compiled: bool | None = None,
-        batch_raises: bool = False) -> Result:
+        batch_raises: bool = False, commands=None) -> Result:
     """Run ``steps`` control steps; hand the recorded rows to ``sinks`` as they are flown.
 
     ``recorder.take()`` gives each block's first step and rows (control rate, time in
@@ -139,6 +140,10 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
     ``summarise(result)`` makes the summary the sinks are closed with.  ``compiled``:
     None uses the compiled step where every part has one, False never does.
     ``batch_raises``: a RiccatiError (which names no point of a batch) propagates.
+    ``commands``: a source of commands taken between steps (from step 1 on: step 0 is the
+    scenario's), :class:`flightfaux.scenarios.commands.Commander`'s ``due(k)``,
+    ``next_step(k)``, ``apply(k, command)`` and ``live``; a live one is asked every
+    LIVE_BLOCK_STEPS steps, a log's at each of its steps.
     """
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
@@ -161,8 +166,17 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
 
     try:
         with signals.as_exceptions():
+            block = LIVE_BLOCK_STEPS if getattr(commands, "live", False) else BLOCK_STEPS
             while k < steps:
-                k, status = plant.run_block(fn, parts, k, min(steps, k + BLOCK_STEPS))
+                end = min(steps, k + block)
+                if commands is not None and k > 0:
+                    for command in commands.due(k):
+                        event = (k * plant.dt_s, commands.apply(k, command), "info")
+                        sinks.event(*(monitor.emit([event])[0] if monitor is not None else event))
+                nxt = commands.next_step(k) if commands is not None else None
+                if nxt is not None and nxt > k:
+                    end = min(end, nxt)
+                k, status = plant.run_block(fn, parts, k, end)
                 if status == POINTS_LEFT:
                     policy.select(plant.take_kept())  # the recorder keeps every point's rows
                 elif status >= POLICY_STATUS:

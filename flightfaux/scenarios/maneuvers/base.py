@@ -59,9 +59,11 @@ class Maneuver(msgspec.Struct, frozen=True, forbid_unknown_fields=True, tag_fiel
     columns = FLIGHT_COLUMNS
     kept_columns: tuple[str, ...] = ()
 
-    def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float):
+    def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float,
+                  airspeeds_mps=()):
         """The autopilot's reference for this maneuver and its events: by default the
-        :meth:`commands` tabulated with the steady-turn feed-forward of each step."""
+        :meth:`commands` tabulated with the steady-turn feed-forward of each step.
+        ``airspeeds_mps``: those a ground station may command (a table takes no command)."""
         c = self.commands(scenario, uav, steps, dt_s)
         table = dual_loop.reference_table(uav, rho_kgpm3, c.phi_rad, c.psi_rad, c.h_m,
                                           c.airspeed_mps)

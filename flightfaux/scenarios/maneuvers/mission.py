@@ -21,7 +21,7 @@ from flightfaux.scenarios.maneuvers.base import UAV, Maneuver
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 
 KEPT = ("t_s", "leg", "path_error_m", "path_captured", "h_m", "h_cmd_m", "airspeed_mps",
-        "airspeed_cmd_mps", "beta_rad", "north_m", "east_m", "waypoints_reached")
+        "airspeed_cmd_mps", "beta_rad", "north_m", "east_m", "waypoints_reached", "plan")
 
 
 class LegEvents:
@@ -56,12 +56,13 @@ class Mission(Maneuver, tag="mission"):
                                                   if leg.airspeed_mps is not None])
         return max([0.0] + [math.degrees(math.atan(V ** 2 / (UAV.g_mps2 * R))) for R in radii])
 
-    def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float):
+    def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float,
+                  airspeeds_mps=()):
         f = scenario.flight
         ref = guidance.MissionReference(
             mission_legs.leg_table(scenario, self.legs), uav, rho_kgpm3, dt_s,
             heading_rad=math.radians(f.heading_deg), altitude_m=f.altitude_m,
-            airspeed_mps=f.airspeed_mps)
+            airspeed_mps=f.airspeed_mps, airspeeds_mps=airspeeds_mps)
         return ref, ()
 
     def watcher(self, dt_s: float):
@@ -69,13 +70,13 @@ class Mission(Maneuver, tag="mission"):
 
     def metrics(self, setup) -> dict:
         monitor, scenario = setup.monitor, setup.scenario
-        paths = setup.reference.planned_paths()
+        paths = setup.reference.mission_paths()
         cols = {name: monitor.column(name) for name in KEPT}
         table = mission_legs.leg_table(scenario, self.legs)
         dt = monitor.dt_s
         out = []
         for i, leg in enumerate(self.legs):
-            on = cols["leg"] == i
+            on = (cols["leg"] == i) & (cols["plan"] == 0)  # while the scenario's own plan flies
             entry = {"kind": leg.kind, "start_s": None, "end_s": None, "path": paths[i],
                      "captured_s": None, **_errors(cols, on & False)}
             if leg.kind == "waypoint":
