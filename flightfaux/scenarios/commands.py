@@ -151,12 +151,17 @@ class Commander:
         if orbits:
             return orbits[-1]
         g = self.reference.state.g
-        return float(g[guidance.G_A2]) if g[guidance.G_LINE] == 0.0 else None
+        flying_circle = g[guidance.G_K] >= 0 and g[guidance.G_LINE] == 0.0
+        return float(g[guidance.G_A2]) if flying_circle else None
 
     def _airspeed(self) -> float:
         """The airspeed the guidance flies to now, or the one last commanded and not applied."""
         speeds = [c.airspeed_mps for c in self._queue if c.kind == "speed"]
-        return speeds[-1] if speeds else float(self.reference.state.g[guidance.G_V_TARGET])
+        g = self.reference.state.g
+        if speeds:
+            return speeds[-1]
+        return float(g[guidance.G_V_TARGET]) if g[guidance.G_K] >= 0 else \
+            self.scenario.flight.airspeed_mps  # not flying yet
 
     def due(self, k: int) -> list[Command]:
         with self._lock:
