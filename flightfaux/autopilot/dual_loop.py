@@ -59,6 +59,8 @@ INNER_REFERENCE_NAMES = ("u_cmd_mps", "v_cmd_mps", "w_cmd_mps", "p_cmd_radps", "
 # The state's indices as module constants: compiled code reads ints, not class attributes.
 _U, _R, _PHI, _THETA, _H = StateIndex.u, StateIndex.r, StateIndex.phi, StateIndex.theta, StateIndex.h_m
 _ALPHA, _BETA = StateIndex.alpha_rad, StateIndex.beta_rad
+_V = StateIndex.airspeed_mps
+_H_CMD = 3  # h's place in the outer loop's reference [phi theta psi h]
 
 
 @dataclass(frozen=True)
@@ -173,19 +175,48 @@ class LinkState(NamedTuple):
     d_in: np.ndarray   # a step allocates none of them)
     u: np.ndarray
     none: np.ndarray   # the inner loop's schedule: nothing
+    r_out: np.ndarray  # the outer loop's reference when the altitude gives way to airspeed
+    floor_mps: float   # the airspeed at which the climb error is given up entirely
 
 
 def link_state(params: TacticalUAV) -> LinkState:
     return LinkState(params.g_mps2, np.array(params.controls_min), np.array(params.controls_max),
-                     np.zeros(6), np.zeros(6 + AIRSPEED - INNER_FF), np.zeros(4), np.zeros(0))
+                     np.zeros(6), np.zeros(6 + AIRSPEED - INNER_FF), np.zeros(4), np.zeros(0),
+                     np.zeros(OUTER_FF), SPEED_FLOOR_STALLS * params.stall_speed_mps)
+
+
+# Airspeed before altitude.  In a sustained downdraft (severe turbulence at 1000 m has
+# 10-13 m/s for 10 s and more) the outer loop holds altitude by pitching up, 20-45 deg on
+# full thrust, and trades the airspeed away until the aircraft stalls.  So the climb the
+# outer loop is asked for shrinks as the airspeed falls short of its command: below
+# SPEED_DEFICIT_MPS short, the altitude error it sees is at most CLIMB_ERROR_M, scaled down
+# to nothing at SPEED_FLOOR_STALLS times the stall speed (it then holds the attitude of the
+# steady turn and lets the altitude go until the airspeed is back).  Even at full airspeed
+# the climb error seen is at most CLIMB_ERROR_M, so that 100 m lost in a downdraft is
+# climbed back at the pace of a 10 m error, not with a 60 deg pull-up.  A descent is never
+# limited: it gains airspeed.
+SPEED_DEFICIT_MPS = 3.0
+SPEED_FLOOR_STALLS = 1.4
+CLIMB_ERROR_M = 10.0
 
 
 @kernel(inline=True)
 def outer_inputs(link, y, r):
     """The outer loop's (x, r, d, w): the attitude and altitude, their commands, the steady
     turn's [v w p q r] as the disturbance, and the measured u it is scheduled on (views of
-    y and r, which the laws only read)."""
-    return y[_PHI:_H + 1], r[:OUTER_FF], r[OUTER_FF:INNER_FF], y[_U:_U + 1]
+    y and r, which the laws only read); the altitude command gives way to airspeed (above)."""
+    ref = r[:OUTER_FF]
+    slow = r[AIRSPEED] - SPEED_DEFICIT_MPS
+    climb = r[_H_CMD] - y[_H]
+    if climb > CLIMB_ERROR_M or y[_V] < slow and climb > 0.0:
+        share = (y[_V] - link.floor_mps) / (slow - link.floor_mps)
+        allowed = CLIMB_ERROR_M * min(max(share, 0.0), 1.0)
+        if climb > allowed:
+            for i in range(OUTER_FF):
+                link.r_out[i] = r[i]
+            link.r_out[_H_CMD] = y[_H] + allowed
+            ref = link.r_out
+    return y[_PHI:_H + 1], ref, r[OUTER_FF:INNER_FF], y[_U:_U + 1]
 
 
 @kernel(inline=True)

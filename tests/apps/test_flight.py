@@ -132,3 +132,21 @@ def test_a_heading_beyond_180_deg_flies_as_its_equivalent():
     # The two start headings differ by rounding only (radians(250) - 2 pi vs radians(-110)).
     for key in ("altitude_error_max_m", "bank_error_rms_deg", "turn_radius_m"):
         assert a[key] == pytest.approx(b[key], rel=1e-6)
+
+
+def test_a_sustained_downdraft_costs_altitude_not_airspeed(tmp_path):
+    # 12 m/s down for a whole minute: more than the 7 m/s the UAV can climb on full thrust at
+    # 40 m/s ((350 N - 160 N drag) x 40 m/s / (105 kg g)).  Holding the altitude would need
+    # a pitch-up that trades the airspeed away: the thesis's loops stalled at 21.8 s.  With
+    # the airspeed first (dual_loop.outer_inputs) the aircraft sinks and keeps flying.
+    s = scenarios.parse("[flight]\nduration_s = 60\n[maneuver]\nkind = 'coordinated-turn'\n"
+                        "start_s = 5\n[atmosphere]\nwind_down_mps = 12\n", "downdraft.toml")
+    summary = fly(s, tmp_path)
+    assert summary["completed"], summary["failure"]
+    cols, rows = read_telemetry(tmp_path / "telemetry.csv")
+    c = {name: rows[:, i] for i, name in enumerate(cols)}
+    # The airspeed never falls below 1.4 stall speeds (where the climb is given up entirely).
+    assert c["airspeed_mps"].min() >= 1.4 * 18.0
+    # It gives the altitude up at less than the downdraft's rate (it climbs what it can).
+    sink_mps = (c["h_m"][0] - c["h_m"][-1]) / c["t_s"][-1]
+    assert 0.0 < sink_mps < 12.0 - 5.0
