@@ -44,10 +44,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from flightfaux import scenarios
+from flightfaux.apps import robustness
 from flightfaux.apps.examples import ch5, ch6_stabilisation
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.apps.examples.registry import regulation_variant, tracking_variant, variant
 from flightfaux.models import rtac, van_der_pol
+from flightfaux.scenarios.schema import CONTROLLERS
 from flightfaux.telemetry import plots
 
 CSV_NAME, FIGURE_NAME, SUMMARY_NAME = "sweep.csv", "sweep.png", "summary.json"
@@ -55,7 +57,7 @@ EXECUTORS = ("local", "dask")
 PERCENTILES = (5, 50, 95)
 MAX_FAILURES = 5  # distinct failure texts in the summary, in grid order
 #: Points per axis (or seeds, or R2 values) when --grid is not given.
-DEFAULT_GRID = {"6.10": 21, "6.11": 11, "rtac-map": 8, "monte-carlo": 20}
+DEFAULT_GRID = {"6.10": 21, "6.11": 11, "rtac-map": 8, "monte-carlo": 20, "robustness": 20}
 DEFAULT_SCENARIO = "coordinated-turn-turbulent"
 DEFAULT_DURATION_S = 60.0
 SCHEDULER_TIMEOUT_S = 10.0
@@ -69,7 +71,8 @@ PARETO = {"pareto-5.1": ("sdre", "full-state", ch5.VDP_FULL_STEPS),
           "pareto-5.3": ("sdre", "output", ch5.VDP_OUTPUT_STEPS),
           "pareto-6.1": ("fpre", "full-state", ch6_stabilisation.VDP_FULL_STEPS),
           "pareto-6.3": ("fpre", "output", ch6_stabilisation.VDP_OUTPUT_STEPS)}
-SWEEP_IDS = ("6.10", "6.11", "rtac-map", *PARETO, "monte-carlo")
+SWEEP_IDS = ("6.10", "6.11", "rtac-map", *PARETO, "monte-carlo", "robustness")
+FLIGHT_SWEEPS = ("monte-carlo", "robustness")
 
 
 @dataclass(frozen=True)
@@ -90,6 +93,7 @@ class Sweep:
     metrics: tuple[str, ...]
     figure: Callable[[list[dict]], object]
     batch: Callable[[list[dict]], list[dict]] | None = None
+    report: Callable[[list[dict], Path], Path] | None = None  # a table of its own, written last
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -175,11 +179,13 @@ def pareto_point(p: dict) -> dict:
 
 
 def flight_point(p: dict) -> dict:
-    """One flight of ``scenario`` with the point's turbulence seed and duration, no files written;
-    converged = the flight completed."""
+    """One flight of ``scenario`` with the point's turbulence seed and duration (and, where the
+    point names them, its severity, controller, altitude and airspeed:
+    :func:`robustness.flight_scenario`), no files written; converged = the flight completed."""
     from flightfaux.apps.flight import fly  # JSBSim: imported only by the workers that fly
 
-    s = fly(scenarios.load(p["scenario"]).with_overrides(seed=p["seed"],
+    s = fly(robustness.flight_scenario(p) if "severity" in p else
+            scenarios.load(p["scenario"]).with_overrides(seed=p["seed"],
                                                          duration_s=p["duration_s"]))
     return {"converged": s["completed"], **{m: s.get(m) for m in FLIGHT_METRICS},
             "failure": s["failure"]}
@@ -223,11 +229,15 @@ def _ok(rows: list[dict]) -> np.ndarray:
 
 def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
           duration_s: float | None = None, scenario: str = DEFAULT_SCENARIO,
-          feedback: str = "output") -> Sweep:
+          feedback: str = "output", severities=None, controllers=None, altitudes_m=None,
+          airspeeds_mps=None) -> Sweep:
     """The :class:`Sweep` of ``sweep_id`` on an N x N grid (N R2 values, N seeds).
 
     ``steps`` overrides the examples' horizons, ``duration_s`` the flights' (default 60 s);
-    ``feedback`` ("full-state" or "output") applies to 6.11.  Bad input raises ValueError.
+    ``feedback`` ("full-state" or "output") applies to 6.11.  The flight sweeps take
+    ``severities`` ("none" for uniform air), ``controllers``, ``altitudes_m`` and
+    ``airspeeds_mps``: monte-carlo one of each (default the scenario's), robustness every
+    combination (default every severity and controller).  Bad input raises ValueError.
     """
     if sweep_id not in SWEEP_IDS:
         raise ValueError(f"unknown sweep {sweep_id!r}; known: {', '.join(SWEEP_IDS)}")
@@ -235,10 +245,16 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
         raise ValueError(f"grid must be an integer >= 2, got {grid!r}")
     if steps is not None and (not isinstance(steps, int) or steps < 1):
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    if sweep_id != "monte-carlo" and duration_s is not None:
-        raise ValueError("duration applies to the monte-carlo sweep only; use steps")
-    if sweep_id == "monte-carlo" and steps is not None:
-        raise ValueError("steps does not apply to the monte-carlo sweep; use duration")
+    flight_options = (severities, controllers, altitudes_m, airspeeds_mps)
+    if sweep_id not in FLIGHT_SWEEPS and (duration_s is not None
+                                          or any(o is not None for o in flight_options)):
+        raise ValueError("duration, severity, controller, altitude and airspeed apply to the "
+                         "flight sweeps (monte-carlo, robustness) only")
+    if sweep_id in FLIGHT_SWEEPS and steps is not None:
+        raise ValueError(f"steps does not apply to the {sweep_id} sweep; use duration")
+    if sweep_id == "monte-carlo" and any(o is not None and len(o) > 1 for o in flight_options):
+        raise ValueError("monte-carlo flies one severity, controller, altitude and airspeed; "
+                         "the robustness sweep flies several")
     n = grid if grid is not None else DEFAULT_GRID.get(sweep_id)
 
     if sweep_id == "6.10":
@@ -289,7 +305,28 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
     duration_s = DEFAULT_DURATION_S if duration_s is None else float(duration_s)
     # A file is named by its absolute path, so that workers elsewhere in the tree find it.
     name = str(Path(scenario).resolve()) if Path(scenario).is_file() else scenario
-    scenarios.load(name).with_overrides(duration_s=duration_s)  # refuse a bad scenario before running
+    base = scenarios.load(name)
+    if sweep_id == "robustness":
+        pts = robustness.points(name, n, duration_s, severities or robustness.LEVELS,
+                                controllers or CONTROLLERS, altitudes_m, airspeeds_mps)
+        return Sweep("robustness", f"Robustness: {n} seeds a cell, {Path(name).stem}",
+                     robustness.flight, pts, ("scenario", "duration_s", *robustness.CELL, "seed"),
+                     robustness.ERRORS, robustness.figure, report=robustness.write_summary_csv)
+    if any(o is not None for o in flight_options):  # one condition: checked as the file's keys
+        level = (severities or [None])[0]
+        pts = robustness.points(
+            name, 1, duration_s,
+            [level or (base.atmosphere.severity if base.atmosphere.kind == "turbulent" else "none")],
+            controllers or [base.controller.kind], altitudes_m, airspeeds_mps)
+        p = {k: v for k, v in pts[0].items() if k != "seed"}
+        if p["severity"] == "none":
+            raise ValueError("monte-carlo flies turbulence seeds: give a severity, not uniform air")
+        pts = tuple({**p, "seed": k} for k in range(1, n + 1))
+        return Sweep("monte-carlo", f"Monte Carlo: {n} flights of {Path(name).stem}, "
+                     f"{p['severity']} turbulence, {p['controller'].upper()}", flight_point,
+                     pts, ("scenario", "duration_s", *robustness.CELL, "seed"), FLIGHT_METRICS,
+                     _monte_carlo_figure)
+    base.with_overrides(duration_s=duration_s)  # refuse a bad scenario before running
     pts = tuple({"scenario": name, "duration_s": duration_s, "seed": k} for k in range(1, n + 1))
     return Sweep("monte-carlo", f"Monte Carlo: {n} flights of {Path(name).stem}", flight_point,
                  pts, ("scenario", "duration_s", "seed"), FLIGHT_METRICS, _monte_carlo_figure)
@@ -492,6 +529,8 @@ def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: 
     fig = sweep.figure(rows)
     fig.savefig(out / FIGURE_NAME, dpi=120)
     plt.close(fig)
+    if sweep.report is not None:
+        sweep.report(rows, out)
     return {"rows": rows, "computed": len(todo), "skipped": skipped, "summary": summary,
             "csv": path, "figure": out / FIGURE_NAME}
 
@@ -518,11 +557,12 @@ def run_sweep(sweep_id: str, *, grid: int | None = None, workers: int | None = N
               executor: str = "local", scheduler: str | None = None,
               out_dir: Path | str | None = None, steps: int | None = None,
               duration_s: float | None = None, scenario: str = DEFAULT_SCENARIO,
-              feedback: str = "output", on_row=None) -> dict:
+              feedback: str = "output", on_row=None, **conditions) -> dict:
     """``flightfaux sweep ID``: :func:`build` then :func:`run` into ``out_dir``
-    (default out/sweep-ID).  Bad input raises ValueError with one line."""
+    (default out/sweep-ID).  ``conditions``: the flight sweeps' severities, controllers,
+    altitudes_m, airspeeds_mps.  Bad input raises ValueError with one line."""
     sweep = build(sweep_id, grid, steps=steps, duration_s=duration_s, scenario=scenario,
-                  feedback=feedback)
+                  feedback=feedback, **conditions)
     return run(sweep, out_dir or f"out/sweep-{sweep_id}", executor=executor, workers=workers,
                scheduler=scheduler, on_row=on_row)
 
@@ -554,6 +594,17 @@ def add_sweep_arguments(parser) -> None:
                         help=f"monte-carlo: scenario name or TOML file (default {DEFAULT_SCENARIO})")
     parser.add_argument("--feedback", choices=("full-state", "output"), default="output",
                         help="6.11: the controller's feedback (default output)")
+    parser.add_argument("--severity", metavar="LIST",
+                        help="flight sweeps: turbulence severities, comma-separated, of "
+                             f"{', '.join(robustness.LEVELS)} (none: uniform air; monte-carlo "
+                             "takes one; default the scenario's, robustness all)")
+    parser.add_argument("--controller", metavar="LIST",
+                        help=f"flight sweeps: controllers of {', '.join(CONTROLLERS)} (monte-carlo "
+                             "takes one; default the scenario's, robustness all)")
+    parser.add_argument("--altitude", metavar="LIST",
+                        help="flight sweeps: altitudes in m (default the scenario's)")
+    parser.add_argument("--airspeed", metavar="LIST",
+                        help="flight sweeps: airspeeds in m/s (default the scenario's)")
 
 
 def command(args) -> int:
@@ -564,10 +615,32 @@ def command(args) -> int:
     result = run_sweep(args.id, grid=args.grid, workers=args.workers, executor=args.executor,
                        scheduler=args.scheduler, out_dir=args.out, steps=args.steps,
                        duration_s=args.duration, scenario=args.scenario, feedback=args.feedback,
-                       on_row=progress)
+                       on_row=progress, severities=_list(args.severity, str, "--severity"),
+                       controllers=_list(args.controller, str, "--controller"),
+                       altitudes_m=_list(args.altitude, float, "--altitude"),
+                       airspeeds_mps=_list(args.airspeed, float, "--airspeed"))
     for line in summary_lines(result):
         print(line)
+    if args.id == "robustness":
+        print(f"success rate a cell (95 % Wilson interval), also in "
+              f"{result['csv'].parent / robustness.SUMMARY_CSV}:")
+        for line in robustness.lines(result["rows"]):
+            print(line)
     return 0
+
+
+def _list(text: str | None, kind, flag: str):
+    """A comma-separated option as a list of ``kind``; ValueError (one line) naming the flag."""
+    if text is None:
+        return None
+    try:
+        values = [kind(v.strip()) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"{flag} {text!r}: expected comma-separated "
+                         f"{'numbers' if kind is float else 'names'}") from None
+    if not values or (kind is float and not all(math.isfinite(v) for v in values)):
+        raise ValueError(f"{flag} {text!r}: expected one or more finite values")
+    return values
 
 
 def summary_lines(result: dict) -> list[str]:
