@@ -150,16 +150,21 @@ def figure(rows: list[dict]):
     """Success rate against severity, a line per controller (and condition), with the 95 %
     intervals and the published figures."""
     table = cells(rows)
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, ax = plt.subplots(figsize=(8.5, 4.2))
     x = {level: i for i, level in enumerate(LEVELS)}
-    for key in dict.fromkeys((c["controller"], c["altitude_m"], c["airspeed_mps"]) for c in table):
+    series = list(dict.fromkeys((c["controller"], c["altitude_m"], c["airspeed_mps"])
+                                for c in table))
+    for j, key in enumerate(series):
         mine = [c for c in table if (c["controller"], c["altitude_m"], c["airspeed_mps"]) == key]
         mine.sort(key=lambda c: x[c["severity"]])
-        xs = [x[c["severity"]] for c in mine]
+        # Side by side around each severity, so that equal rates do not hide each other.
+        xs = np.array([x[c["severity"]] for c in mine]) + 0.06 * (j - (len(series) - 1) / 2)
         rate = np.array([c["success_rate"] for c in mine])
-        err = np.array([[r - c["ci95_low"] for r, c in zip(rate, mine)],
-                        [c["ci95_high"] - r for r, c in zip(rate, mine)]])
-        ax.errorbar(xs, 100 * rate, yerr=100 * err, marker="o", capsize=3,
+        # A cell of one flight (uniform air has no seed) is a fact, not a sample: no interval.
+        err = np.array([[0.0 if c["flights"] == 1 else r - c["ci95_low"] for r, c in zip(rate, mine)],
+                        [0.0 if c["flights"] == 1 else c["ci95_high"] - r
+                         for r, c in zip(rate, mine)]])
+        ax.errorbar(xs, 100 * rate, yerr=100 * err, marker="o", ms=4, capsize=3, lw=1,
                     label=f"{key[0].upper()}, {key[1]:g} m, {key[2]:g} m/s")
     for level, published in PUBLISHED.items():
         for (name, rate), marker in zip(published.items(), ("s", "^")):
@@ -168,9 +173,10 @@ def figure(rows: list[dict]):
     ax.set_xticks(range(len(LEVELS)), LEVELS)
     ax.set_xlabel("Turbulence (MIL-F-8785C severity)")
     ax.set_ylabel("Flights completed (%)")
-    ax.set_ylim(0, 105)
+    lowest = min([c["ci95_low"] for c in table if c["flights"] > 1] + [0.8])
+    ax.set_ylim(100 * lowest - 5, 101)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     n = max((c["flights"] for c in table), default=0)
     ax.set_title(f"Robustness: success rate with 95 % Wilson intervals ({n} seeds a cell)")
     fig.tight_layout()
