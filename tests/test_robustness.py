@@ -96,3 +96,14 @@ def test_a_study_on_dask_gives_the_local_rows(study, tmp_path):
                                 scheduler=cluster.scheduler_address, **kw)
     assert local["csv"].read_text() == dask["csv"].read_text()
     assert len(dask["rows"]) == 6
+
+
+def test_monte_carlo_takes_one_condition_checked_as_the_scenarios_keys():
+    sweep = sweeps.build("monte-carlo", 3, severities=["severe"], controllers=["fpre"],
+                         altitudes_m=[150.0])
+    assert [(p["severity"], p["controller"], p["altitude_m"], p["seed"]) for p in sweep.points] \
+        == [("severe", "fpre", 150.0, k) for k in (1, 2, 3)]
+    with pytest.raises(ValueError, match="altitude_m = 50.0 is outside 100-6000 m"):
+        sweeps.build("monte-carlo", 2, altitudes_m=[50.0])
+    with pytest.raises(ValueError, match="not uniform air"):
+        sweeps.build("monte-carlo", 2, severities=["none"])
