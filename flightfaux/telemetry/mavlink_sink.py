@@ -8,8 +8,18 @@ messages as a real-time one, only sooner):
     ATTITUDE, GLOBAL_POSITION_INT, VFR_HUD, SERVO_OUTPUT_RAW    rate_hz
     GPS_RAW_INT                 min(GPS_RATE_HZ, rate_hz), fix 3
     NAMED_VALUE_FLOAT           min(NAMED_RATE_HZ, rate_hz), the names of NAMED_VALUES
-    STATUSTEXT                  every event(), and "end of run" at close()
+    STATUSTEXT                  every event(), "end of run" at close(), and the reason of
+                                each command refused
+    HOME_POSITION               1 Hz: the start point, on the ground (altitude 0)
+    EXTENDED_SYS_STATE          1 Hz: in the air, no VTOL
+    MISSION_CURRENT             1 Hz and on change, while a mission the ground station has the
+                                items of is flown; MISSION_ITEM_REACHED each waypoint reached
     PARAM_VALUE                 in answer to PARAM_REQUEST_LIST / _READ / _SET (meta["params"])
+
+What the ground station sends is answered by :mod:`flightfaux.telemetry.mavlink_commands`
+(commands, the mission protocol, parameters): with a flight's Commander bound
+(:meth:`MavlinkSink.bind_commands`, which ``fly`` calls) the commands of the ground
+station ``gcs_sysid`` change the flight; without one (a replay) they are refused.
 
 ``time_boot_ms`` is sim time.  SERVO_OUTPUT_RAW follows the AETR channel order:
 servo1 aileron, servo2 elevator, servo3 throttle, servo4 rudder; a surface maps
@@ -26,24 +36,18 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import re
+import select
 import threading
 import time
 from collections import Counter
 
-# pymavlink picks the wire protocol when mavutil is first imported.
-os.environ["MAVLINK20"] = "1"
+import numpy as np
 
-import numpy as np  # noqa: E402
-from pymavlink import mavutil  # noqa: E402
-
-if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":  # mavutil was imported before this module
-    mavutil.set_dialect(mavutil.current_dialect)
-mavlink = mavutil.mavlink
-
-from flightfaux.models.tactical_uav.parameters import TacticalUAV  # noqa: E402
-from flightfaux.sim.sink import Sink  # noqa: E402
+from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.sim.sink import Sink
+# pymavlink, set up for MAVLink 2 there (the wire protocol is fixed at its first import)
+from flightfaux.telemetry.mavlink_commands import GCS_SYSID, CommandLink, Text, mavlink, mavutil
 
 log = logging.getLogger(__name__)
 
@@ -52,8 +56,9 @@ HEARTBEAT_PERIOD_S = 1.0
 GPS_RATE_HZ = 2.0
 NAMED_RATE_HZ = 2.0
 RETRY_S = 2.0
-POLL_S = 0.05
-MAX_REQUESTS_PER_POLL = 50  # bounds the worker's time under the lock if a station floods us
+POLL_S = 0.05  # the worker's longest wait, and its time window ...
+WORK_PER_POLL_S = 0.01  # ... in which it works at most this long on what arrived (a flood)
+STATUS_PERIOD_S = 1.0  # HOME_POSITION and EXTENDED_SYS_STATE
 FINAL_HEARTBEATS = 3
 STATUSTEXT_LEN = 50
 PARAM_ID_LEN = 16
@@ -242,11 +247,12 @@ class MavlinkSink(Sink):
 
     ``realtime=True`` paces samples to the wall clock (a sample at sim time t is sent
     t - t0 after the first one); otherwise the run goes as fast as it can.
+    ``gcs_sysid``: the system id of the ground station whose commands are obeyed.
     ``sent`` counts the messages sent, by type.
     """
 
     def __init__(self, url: str = DEFAULT_URL, system_id: int = 1, component_id: int = 1,
-                 rate_hz: float = 10.0, realtime: bool = False):
+                 rate_hz: float = 10.0, realtime: bool = False, gcs_sysid: int = GCS_SYSID):
         self.url = validate_url(url)
         for name, value in (("system_id", system_id), ("component_id", component_id)):
             if not (isinstance(value, int) and 1 <= value <= 255):
@@ -255,6 +261,7 @@ class MavlinkSink(Sink):
             raise ValueError(f"MavlinkSink: rate_hz must be positive, got {rate_hz!r}")
         self.system_id, self.component_id = system_id, component_id
         self.rate_hz, self.realtime = float(rate_hz), bool(realtime)
+        self.link = CommandLink(system_id, component_id, gcs_sysid)  # ValueError for a bad id
         self.sent: Counter[str] = Counter()
         self._conn = None
         self._lock = threading.Lock()
@@ -266,17 +273,24 @@ class MavlinkSink(Sink):
         self._origin: tuple[float, float] | None = None  # (first sample's t_s, its wall time)
         self._text_id = 0
 
+    # ---- commands -----------------------------------------------------------
+    def bind_commands(self, commander) -> None:
+        """Obey the ground station's commands through ``commander`` (the flight's
+        :class:`~flightfaux.scenarios.commands.Commander`); called before ``open``."""
+        self.link.bind(commander)
+
     # ---- the Sink contract ------------------------------------------------
     def open(self, meta: dict) -> None:
         super().open(meta)
         self._index = {name: i for i, name in enumerate(self.columns)}
         self._limits = _limits(meta.get("limits"))
-        self._params = _params(meta.get("params"))
+        self.link.open(_params(meta.get("params")))
         fast, gps, named = (1.0 / self.rate_hz, 1.0 / min(GPS_RATE_HZ, self.rate_hz),
                             1.0 / min(NAMED_RATE_HZ, self.rate_hz))
         self._streams = [(_Every(HEARTBEAT_PERIOD_S), lambda t, g: self._send_heartbeat()),
                          (_Every(fast), self._send_state), (_Every(gps), self._send_gps),
-                         (_Every(named), self._send_named)]
+                         (_Every(named), self._send_named),
+                         (_Every(STATUS_PERIOD_S), lambda t, g: self._deliver(self.link.status(t)))]
         if not self.url.startswith("tcp:"):  # a TCP connect may block: the worker makes it
             self._try_connect()
         self._worker = threading.Thread(target=self._serve, name=f"mavlink {self.url}", daemon=True)
@@ -295,6 +309,7 @@ class MavlinkSink(Sink):
                 for every, send in self._streams:
                     if every.due(t):
                         send(t, get)
+                self._deliver(self.link.on_row(t, get))  # mission progress; the position "here"
 
     def event(self, t_s: float, text: str, level: str = "info") -> None:
         if level not in SEVERITY:
@@ -336,22 +351,53 @@ class MavlinkSink(Sink):
                 self._conn = conn
 
     def _serve(self) -> None:
-        """Worker: (re)connect, answer parameter requests, keep heartbeats going in wall time."""
+        """Worker: (re)connect, answer the ground station (off the lock but for the sends),
+        keep heartbeats going in wall time.  Its work on what arrives takes at most
+        WORK_PER_POLL_S in each POLL_S, however much arrives."""
+        window_end, worked = -math.inf, 0.0
         while not self._stop.is_set():
             with self._lock:
                 if getattr(self._conn, "lost", False):
                     self._conn.close()
                     self._conn = None
                     self._warn_once("lost", f"MAVLink: lost {self.url}; reconnecting every {RETRY_S:g} s")
-            if self._conn is None:
+            conn = self._conn
+            if conn is None:
                 if time.monotonic() >= self._next_attempt:
                     self._try_connect()
+                self._stop.wait(POLL_S)
+                continue
+            started = time.monotonic()
+            if started >= window_end:
+                window_end, worked = started + POLL_S, 0.0
+            try:
+                out, clients = self.link.poll(conn, self._lock, WORK_PER_POLL_S - worked)
+            except Exception as exc:  # never the worker's end: the link goes on unanswered
+                self._warn_once("poll", f"MAVLink: reading {self.url} failed ({exc!r}); the flight goes on")
+                out, clients = [], set()
+            with self._lock:
+                if self._conn is conn:
+                    for addr in clients:  # a udpin link sends to every station that spoke MAVLink
+                        conn.clients.add(addr)
+                        conn.clients_last_alive[addr] = time.time()
+                    self._deliver(out)
+                    if time.monotonic() - self._last_heartbeat_wall >= HEARTBEAT_PERIOD_S:
+                        self._send_heartbeat()
+            worked += time.monotonic() - started
+            if worked >= WORK_PER_POLL_S:  # flooded: the flight has the rest of the window
+                self._stop.wait(max(0.0, window_end - time.monotonic()))
             else:
-                with self._lock:
-                    if self._conn is not None:
-                        self._answer_requests()
-                        if time.monotonic() - self._last_heartbeat_wall >= HEARTBEAT_PERIOD_S:
-                            self._send_heartbeat()
+                self._wait_readable(conn)
+
+    def _wait_readable(self, conn) -> None:
+        """Until a datagram arrives (UDP) or POLL_S has passed."""
+        port = getattr(conn, "port", None) if isinstance(conn, mavutil.mavudp) else None
+        if port is None:
+            self._stop.wait(POLL_S)
+            return
+        try:
+            select.select([port], [], [], POLL_S)
+        except (OSError, ValueError):  # closed under us
             self._stop.wait(POLL_S)
 
     def _pace(self, t: float) -> None:
@@ -371,6 +417,14 @@ class MavlinkSink(Sink):
         return get
 
     # ---- messages (called with the lock held) ------------------------------
+    def _deliver(self, out) -> None:
+        """Send what the command link made: messages, and texts as STATUSTEXT."""
+        for item in out:
+            if isinstance(item, Text):
+                self._send_text(item.text, item.severity)
+            else:
+                self._send(item)
+
     def _send(self, msg) -> None:
         if self._conn is None:
             return
@@ -456,33 +510,3 @@ class MavlinkSink(Sink):
             text_id = self._text_id
         for seq, chunk in enumerate(chunks):
             self._send(self._conn.mav.statustext_encode(severity, chunk, text_id, seq))
-
-    def _send_param(self, index: int) -> None:
-        name = list(self._params)[index]
-        self._send(self._conn.mav.param_value_encode(name, self._params[name], mavlink.MAV_PARAM_TYPE_REAL32,
-                                                     len(self._params), index))
-
-    def _answer_requests(self) -> None:
-        """PARAM_REQUEST_LIST, _READ and _SET (answered with the unchanged value: sinks only read)."""
-        names = list(self._params)
-        for _ in range(MAX_REQUESTS_PER_POLL):
-            try:
-                msg = self._conn.recv_match(type=["PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"],
-                                            blocking=False)
-            except OSError:
-                return
-            if msg is None:
-                return
-            if msg.target_system not in (0, self.system_id) or msg.target_component not in (0, self.component_id):
-                continue
-            kind = msg.get_type()
-            if kind == "PARAM_REQUEST_LIST":
-                for i in range(len(names)):
-                    self._send_param(i)
-                continue
-            index = msg.param_index if kind == "PARAM_REQUEST_READ" else -1
-            if index < 0:
-                pid = msg.param_id.encode("ascii", errors="replace")
-                index = names.index(pid) if pid in self._params else -1
-            if 0 <= index < len(names):
-                self._send_param(index)
