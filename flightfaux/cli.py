@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 
 from flightfaux.sim.signals import Stopped
@@ -38,7 +39,7 @@ def _example(args) -> int:
     if args.id not in examples:
         raise UsageError(f"flightfaux example: unknown example {args.id!r}; "
                          f"known: {', '.join(examples)}")
-    out = Path(args.out or f"out/example-{args.id}")
+    out = _run_folder("example", Path(args.out or f"out/example-{args.id}"))
     sinks = _sinks(args, out)
     try:
         summary = run_example(args.id, out, sinks=list(sinks.values()))
@@ -52,6 +53,21 @@ def _example(args) -> int:
         print(f"  note: {note}")
     print(f"wrote {out}/summary.json and {len(summary['figures'])} figures")
     return 0
+
+
+def _run_folder(command: str, out: Path) -> Path:
+    """``out``, made if need be, once it is known to be a folder that can be written: a file
+    there, or a place where nothing can be written, is a usage error before anything runs."""
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"flightfaux {command}: --out {out} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise UsageError(f"flightfaux {command}: cannot write to --out {out} "
+                         f"({exc.strerror or exc})") from None
+    return out
 
 
 def _warn_first_compile() -> None:
@@ -72,6 +88,10 @@ def _fly(args) -> int:
             seed=args.seed)
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
+    if args.seed is not None and scenario.atmosphere.kind != "turbulent":
+        # Uniform air draws nothing (gusts are deterministic): a seed would change nothing.
+        raise UsageError(f"flightfaux fly: --seed applies to turbulent air; {scenario.name} flies "
+                         "uniform air (give --atmosphere turbulent too)")
     if args.commands is not None:
         from flightfaux.scenarios.commands import check_log
 
@@ -81,9 +101,9 @@ def _fly(args) -> int:
             raise UsageError(f"flightfaux fly: {exc}") from None
     from flightfaux.apps.flight import fly
 
-    out = Path(args.out or f"out/{Path(scenario.name).stem}-{scenario.controller.kind}")
+    out = _run_folder("fly", Path(args.out or f"out/{Path(scenario.name).stem}-"
+                                           f"{scenario.controller.kind}"))
     sinks = _sinks(args, out)
-    out.mkdir(parents=True, exist_ok=True)
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
     _warn_first_compile()
@@ -142,11 +162,18 @@ def _print_summary(s: dict) -> None:
     state = "completed" if s["completed"] else f"ended early: {s['failure']}"
     radius = (f", turn radius {fmt(s['turn_radius_m'], '.1f')} m (command "
               f"{fmt(s['radius_cmd_m'], 'g')})" if "turn_radius_m" in s else "")
-    print(f"  {state}; from t = {s['settle_s']:g} s: max |h - h_cmd| "
-          f"{fmt(s['altitude_error_max_m'], '.2f')} m (rms {fmt(s['altitude_error_rms_m'], '.2f')}), "
-          f"max |beta| {fmt(s['sideslip_max_deg'], '.2f')} deg, bank error rms "
-          f"{fmt(s['bank_error_rms_deg'], '.2f')} deg{radius}, saturated "
-          f"{100 * s['saturation_fraction']:.1f} %")
+    if s["metrics_from_s"] is None:
+        ends = "ends" if s["completed"] else "ended"
+        print(f"  {state}; no metrics: the flight {ends} at {s['flown_s']:g} s, before the "
+              f"settle time ({s['settle_s']:g} s) they are measured from")
+    else:
+        saturated = s["saturation_fraction"]
+        print(f"  {state}; from t = {s['settle_s']:g} s: max |h - h_cmd| "
+              f"{fmt(s['altitude_error_max_m'], '.2f')} m (rms "
+              f"{fmt(s['altitude_error_rms_m'], '.2f')}), max |beta| "
+              f"{fmt(s['sideslip_max_deg'], '.2f')} deg, bank error rms "
+              f"{fmt(s['bank_error_rms_deg'], '.2f')} deg{radius}, saturated "
+              f"{fmt(None if saturated is None else 100 * saturated, '.1f')} %")
     for i, leg in enumerate(s.get("legs", ()), 1):
         if leg["start_s"] is None:
             print(f"  leg {i} {leg['kind']}: not begun")

@@ -79,7 +79,10 @@ def flight_summary(setup: FlightSetup, result: Result) -> dict:
     return {
         "scenario": s.name, "controller": c.kind, "atmosphere": a.kind,
         "severity": a.severity if a.kind == "turbulent" else None, "seed": a.seed,
+        "jsbsim_seed": setup.plant.jsbsim_seed,  # the seed JSBSim drew from; None: no turbulence
         "duration_s": f.duration_s, "flown_s": flown_s, "settle_s": s.settle_s,
+        # None: the flight ended before the settle time, so the metrics below are empty
+        "metrics_from_s": s.settle_s if s.settle_s < flown_s else None,
         "gain_update_hz": c.gain_update_hz, "completed": result.completed,
         "failure": failure_text(result, dt),
         **setup.monitor.summary(), **s.maneuver.metrics(setup),

@@ -50,6 +50,11 @@ TURBULENCE_SEVERITY = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
 # in JSBSim's round ft/s.  JSBSim's W20 is 0 unless set: no turbulence at all below 1000 ft.
 TURBULENCE_W20_FPS = {"none": 0.0, "light": 25.0, "moderate": 50.0, "severe": 75.0}
 _TURB_TYPE_MILSPEC = 3
+# JSBSim's turbulence seeds: it hands the double it is set to to an int property and seeds
+# minstd_rand0 (modulus 2^31 - 1) with that int, so 0 and 2^31 - 1 seed as 1 does, and a
+# seed from 2^31 up overflows the int (to -2^31, seeding as 1 again).  These are the seeds it
+# tells apart, each its own.
+JSBSIM_SEED_MIN, JSBSIM_SEED_MAX = 1, 2 ** 31 - 2
 _TRIM_FULL = 1
 
 
@@ -312,22 +317,38 @@ class JSBSimAircraft(Plant):
     def set_turbulence(self, severity: str, seed: int) -> None:
         """Milspec (Dryden) turbulence: "none", "light", "moderate" or "severe", from ``seed``.
 
-        The same seed gives the same turbulence history; call after :meth:`trim`.
+        The same seed gives the same turbulence history, and each seed from JSBSIM_SEED_MIN
+        to JSBSIM_SEED_MAX its own (JSBSim takes others as one of these: refused); call after
+        :meth:`trim`.
         """
         if severity not in TURBULENCE_SEVERITY:
             raise ValueError(f"set_turbulence: severity must be one of {list(TURBULENCE_SEVERITY)}, "
                              f"got {severity!r}")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"set_turbulence: seed must be a non-negative int, got {seed!r}")
+        if (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                or not JSBSIM_SEED_MIN <= seed <= JSBSIM_SEED_MAX):
+            raise ValueError(f"set_turbulence: seed must be an int from {JSBSIM_SEED_MIN} to "
+                             f"{JSBSIM_SEED_MAX} (JSBSim flies others as one of these), "
+                             f"got {seed!r}")
         self._turbulence = (severity, int(seed))
         node = self._node
         node["simulation/randomseed"].set_double_value(float(seed))
         node["atmosphere/randomseed"].set_double_value(float(seed))
+        if self.jsbsim_seed != seed:  # as JSBSim holds it, read back
+            raise RuntimeError(f"set_turbulence: JSBSim holds the seed {seed} as "
+                               f"{self.jsbsim_seed}; this wrapper and JSBSim disagree")
         level = TURBULENCE_SEVERITY[severity]
         node["atmosphere/turb-type"].set_double_value(_TURB_TYPE_MILSPEC if level else 0)
         node["atmosphere/turbulence/milspec/severity"].set_double_value(level)
         node["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"].set_double_value(
             TURBULENCE_W20_FPS[severity])
+
+    @property
+    def jsbsim_seed(self) -> int | None:
+        """The seed JSBSim's turbulence draws from, read back from JSBSim (None: no turbulence
+        set, so nothing is drawn)."""
+        if self._turbulence is None:
+            return None
+        return int(self._node["atmosphere/randomseed"].get_double_value())
 
     def set_steady_wind(self, north_mps: float, east_mps: float, down_mps: float) -> None:
         """Steady wind (the direction it blows towards, NED), in addition to any turbulence."""

@@ -12,7 +12,7 @@ from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.plants.jsbsim import JSBSimAircraft
 from flightfaux.scenarios.commands import COMMAND_AIRSPEEDS_MPS
 from flightfaux.scenarios.metrics import FlightMonitor
-from flightfaux.scenarios.schema import CONTROL_HZ, Scenario
+from flightfaux.scenarios.schema import CONTROL_HZ, Scenario, control_steps
 from flightfaux.sim.loop import Result
 from flightfaux.sim.rows import RowRecorder
 
@@ -51,8 +51,8 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
     f, m, a, c = scenario.flight, scenario.maneuver, scenario.atmosphere, scenario.controller
     dt = 1.0 / CONTROL_HZ
     steps = int(round(f.duration_s * CONTROL_HZ))
-    every = max(1, int(round(CONTROL_HZ / f.telemetry_hz)))
-    update_every = max(1, int(round(CONTROL_HZ / c.gain_update_hz)))
+    every = control_steps(f.telemetry_hz)  # exact: the schema takes only 120/n Hz
+    update_every = control_steps(c.gain_update_hz)
 
     plant = JSBSimAircraft(dt, altitude_m=f.altitude_m, airspeed_mps=f.airspeed_mps,
                            heading_deg=f.heading_deg, latitude_deg=f.latitude_deg,

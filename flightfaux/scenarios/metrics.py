@@ -38,7 +38,7 @@ class FlightMonitor:
         self.dt_s, self.settle_s = dt_s, settle_s
         self.events = sorted(events)
         self.failure_text = failure_text
-        self.steps = self.saturated = 0
+        self.steps = self.saturated = 0  # steps from the settle time on, and saturated ones
         self._drift = np.zeros(2)  # the wind integrated so far: north, east
         self._last_saturated_s = -math.inf
         self._kept: dict[str, list[np.ndarray]] = {k: [] for k in ("h", "beta", "bank", "n", "e")}
@@ -49,8 +49,9 @@ class FlightMonitor:
         k = np.arange(k0, k0 + len(rows))
         t = k * dt
         sat = rows[:, c["saturated"]] != 0.0
-        self.steps += len(rows)
-        self.saturated += int(sat.sum())
+        late = t >= self.settle_s
+        self.steps += int(late.sum())  # the steps measured: from the settle time on
+        self.saturated += int(sat[late].sum())
         for name in self.keep:
             self._whole[name].append(rows[:, c[name]].copy())
         # The wind integrated step by step (a running sum from the last block's), so that the
@@ -58,7 +59,6 @@ class FlightMonitor:
         drift = [np.cumsum(np.concatenate([[carry], rows[:, c[w]] * dt]))[1:]
                  for carry, w in zip(self._drift, ("wind_north_mps", "wind_east_mps"))]
         self._drift = np.array([drift[0][-1], drift[1][-1]])
-        late = t >= self.settle_s
         if late.any():
             r = rows[late]
             self._kept["h"].append(r[:, c["h_m"]] - r[:, c["h_cmd_m"]])
@@ -110,5 +110,6 @@ class FlightMonitor:
             "altitude_error_rms_m": stat("h", lambda a: np.sqrt(np.mean(a ** 2))),
             "sideslip_max_deg": stat("beta", lambda a: np.degrees(np.max(np.abs(a)))),
             "bank_error_rms_deg": stat("bank", lambda a: np.degrees(np.sqrt(np.mean(a ** 2)))),
-            "saturation_fraction": self.saturated / self.steps if self.steps else 0.0,
+            # of the steps from the settle time on, as the errors; None when there are none
+            "saturation_fraction": self.saturated / self.steps if self.steps else None,
         }

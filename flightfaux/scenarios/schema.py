@@ -8,6 +8,7 @@ the registered maneuver kinds (:mod:`flightfaux.scenarios.maneuvers`), chosen by
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import tomllib
@@ -15,6 +16,7 @@ from typing import Union, get_type_hints
 
 import msgspec
 
+from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.scenarios import maneuvers
 from flightfaux.scenarios.legs import KINDS as LEG_KINDS
 from flightfaux.scenarios.legs import AnyLeg
@@ -22,6 +24,18 @@ from flightfaux.scenarios.maneuvers.base import UAV, Maneuver, ScenarioError
 from flightfaux.scenarios.maneuvers.mission import Mission
 
 CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
+# The longest flight: 6 h.  A flight holds its commands and its metrics' samples for every
+# control step in memory, about 65 kB per second flown (230 MB an hour, measured), and writes
+# about 11 kB of telemetry.csv per second at 20 Hz: 6 h is 1.4 GB and 230 MB; a day would be
+# 5.6 GB, more than many machines have.  1e9 s is a mistake, refused.
+MAX_DURATION_S = 6 * 3600.0
+# Turbulence seeds, each flying turbulence of its own.  JSBSim hands the seed (a double) to
+# an int property and seeds std::default_random_engine (minstd_rand0, x <- 16807 x mod
+# 2^31 - 1) with it: 0 and 2^31 - 1 seed as 1 does, and every seed from 2^31 up overflows the
+# int to -2^31, which seeds as 1 again (JSBSIM_SEED_MIN to _MAX are the seeds it tells
+# apart).  Of those, s and 2^31 - 1 - s start the generator at x and -x: their turbulence is
+# the same, mirrored (correlation -1, tested).  1 to 2^30 - 1 holds no such pair.
+SEED_MIN, SEED_MAX = 1, 2 ** 30 - 1
 # lqr: the SDRE law with its gains solved once, at the trim of the initial condition.
 CONTROLLERS = ("sdre", "fpre", "lqr")
 SEVERITIES = ("light", "moderate", "severe")
@@ -95,11 +109,10 @@ class Scenario(msgspec.Struct, frozen=True):
 
     @property
     def settle_s(self) -> float:
-        """When the metrics start: [flight] settle_s, or the maneuver's default."""
+        """When the metrics start: [flight] settle_s (within the flight), or the maneuver's
+        default, which a short flight may end before (then it has no metrics, and says so)."""
         f = self.flight
-        if f.settle_s is not None:
-            return f.settle_s
-        return min(self.maneuver.default_settle_s, f.duration_s)
+        return f.settle_s if f.settle_s is not None else self.maneuver.default_settle_s
 
     def replace(self, **sections) -> Scenario:
         """This scenario with some keys changed, ``section={key: value}``, and checked again."""
@@ -107,7 +120,7 @@ class Scenario(msgspec.Struct, frozen=True):
                    for name, keys in sections.items()}
         s = msgspec.structs.replace(self, **changed)
         validate(s)
-        return s
+        return _normalised(s)
 
     def with_overrides(self, *, controller=None, atmosphere=None, duration_s=None, seed=None):
         """The scenario with command-line overrides applied and checked again."""
@@ -120,6 +133,38 @@ class Scenario(msgspec.Struct, frozen=True):
         if duration_s is not None:
             sections["flight"] = {"duration_s": float(duration_s)}
         return self.replace(**sections)
+
+
+def control_steps(hz: float) -> int:
+    """Control steps per period of a rate that validates (120 / n Hz: n)."""
+    return int(round(CONTROL_HZ / hz))
+
+
+def _whole_steps(hz: float) -> bool:
+    """Whether ``hz`` is the control rate over a whole number n of steps, 120 / n, with n at
+    most the steps of the longest flight (a row, or an update, at least once a flight)."""
+    if not 0 < hz <= CONTROL_HZ:
+        return False
+    n = CONTROL_HZ / hz
+    return n <= MAX_STEPS and abs(n - round(n)) <= 1e-9 * n
+
+
+MAX_STEPS = int(MAX_DURATION_S * CONTROL_HZ)
+#: The rates of a whole number of control steps that are whole numbers of hertz.
+WHOLE_RATES = ", ".join(f"{CONTROL_HZ / n:g}" for n in range(1, int(CONTROL_HZ) + 1)
+                        if CONTROL_HZ % n == 0)
+_RATES = f"choose 120/n Hz for a whole n up to {MAX_STEPS}: {WHOLE_RATES}, ..."
+
+
+def _normalised(s: Scenario) -> Scenario:
+    """``s`` with a finite heading as its equivalent in [0, 360) (720 flies as 0, -90 as 270)."""
+    h = s.flight.heading_deg
+    if not math.isfinite(h):
+        return s  # validate refuses it
+    h = h % 360.0 + 0.0  # + 0.0: -0.0 is 0.0
+    if h >= 360.0:  # a tiny negative heading: -1e-20 % 360 = 360.0
+        h = 0.0
+    return msgspec.structs.replace(s, flight=msgspec.structs.replace(s.flight, heading_deg=h))
 
 
 def _check(cond: bool, where: str, message: str):
@@ -140,37 +185,54 @@ def validate(s: Scenario) -> None:
                    f"{label or '[' + _section_name(section) + ']'} {key} = {value} is not a "
                    "finite number")
     _check(f.duration_s > 0, w, f"[flight] duration_s must be positive, got {f.duration_s}")
-    _check(f.airspeed_mps >= UAV.stall_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} "
-           f"is below the {UAV.stall_speed_mps:g} m/s stall speed")
-    _check(f.airspeed_mps <= UAV.max_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} is "
-           f"above the {UAV.max_speed_mps:g} m/s maximum speed")
+    _check(f.duration_s >= 1.0 / CONTROL_HZ, w, f"[flight] duration_s = {f.duration_s} is "
+           f"shorter than one control step (1/{CONTROL_HZ:g} s)")
+    _check(f.duration_s <= MAX_DURATION_S, w, f"[flight] duration_s = {f.duration_s} is beyond "
+           f"the longest flight, {MAX_DURATION_S:g} s ({MAX_DURATION_S / 3600:g} h)")
     _check(100.0 <= f.altitude_m <= 6000.0, w, f"[flight] altitude_m = {f.altitude_m} is outside "
            f"100-6000 m")
-    _check(-90.0 <= f.latitude_deg <= 90.0, w, f"[flight] latitude_deg = {f.latitude_deg} is not "
-           f"a latitude")
+    stall = _stall_speed_mps(f.altitude_m)
+    _check(f.airspeed_mps > stall, w, f"[flight] airspeed_mps = {f.airspeed_mps} is at or below "
+           f"the {UAV.stall_speed_mps:g} m/s stall speed (at sea level; {stall:.1f} m/s true "
+           f"airspeed at {f.altitude_m:g} m, in thinner air)")
+    _check(f.airspeed_mps <= UAV.max_speed_mps, w, f"[flight] airspeed_mps = {f.airspeed_mps} is "
+           f"above the {UAV.max_speed_mps:g} m/s maximum speed")
+    _check(-90.0 < f.latitude_deg < 90.0, w, f"[flight] latitude_deg = {f.latitude_deg} is not "
+           "a latitude off the poles (at a pole north, east and the heading are undefined, and "
+           "JSBSim refuses it): give -90 < latitude_deg < 90")
     _check(-180.0 <= f.longitude_deg <= 180.0, w, f"[flight] longitude_deg = {f.longitude_deg} is "
            f"not a longitude")
     _check(f.settle_s is None or 0 <= f.settle_s < f.duration_s, w,
            f"[flight] settle_s = {f.settle_s} must lie within the flight (0 to duration_s)")
-    _check(0 < f.telemetry_hz <= CONTROL_HZ, w, f"[flight] telemetry_hz = {f.telemetry_hz} must be "
-           f"in (0, {CONTROL_HZ:g}] (at most every control step)")
-    s.maneuver.check(s)
+    _check(_whole_steps(f.telemetry_hz), w, f"[flight] telemetry_hz = {f.telemetry_hz:g} is not a "
+           f"row every whole number of {CONTROL_HZ:g} Hz control steps; {_RATES}")
     _check(a.kind in ("uniform", "turbulent"), w,
            f"[atmosphere] kind = {a.kind!r}; choose 'uniform' or 'turbulent'")
     _check(a.severity in SEVERITIES, w,
            f"[atmosphere] severity = {a.severity!r}; choose one of {', '.join(SEVERITIES)}")
-    _check(a.seed >= 0, w, f"[atmosphere] seed must be >= 0, got {a.seed}")
+    _check(SEED_MIN <= a.seed <= SEED_MAX, w, f"[atmosphere] seed = {a.seed} is outside "
+           f"{SEED_MIN}-{SEED_MAX} (2^30 - 1): JSBSim flies 0, and every seed from 2^31 - 1 up, "
+           "as seed 1, and a seed s from 2^30 on as seed 2^31 - 1 - s mirrored")
     for key in ("wind_north_mps", "wind_east_mps", "wind_down_mps"):
         _check(abs(getattr(a, key)) <= 20.0, w, f"[atmosphere] {key} = {getattr(a, key)} exceeds "
                f"20 m/s")
     _check_gusts(s)
     _check(c.kind in CONTROLLERS, w, f"[controller] kind = {c.kind!r}; choose one of "
            f"{', '.join(CONTROLLERS)}")
-    _check(0 < c.gain_update_hz <= CONTROL_HZ, w, f"[controller] gain_update_hz = "
-           f"{c.gain_update_hz} must be in (0, {CONTROL_HZ:g}]")
+    _check(_whole_steps(c.gain_update_hz), w, f"[controller] gain_update_hz = "
+           f"{c.gain_update_hz:g} is not an update every whole number of {CONTROL_HZ:g} Hz "
+           f"control steps; {_RATES}")
     _check(c.kind == "sdre" or c.gain_update_hz == CONTROL_HZ, w,
            "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step "
            "and LQR solves it once")
+    s.maneuver.check(s)  # last: a maneuver's checks take the rest as checked (the wind)
+
+
+def _stall_speed_mps(altitude_m: float) -> float:
+    """The true airspeed of the UAV's stall at ``altitude_m``: its stall speed at sea level,
+    an equivalent airspeed, in air of the altitude's ISA density (JSBSim cannot trim below)."""
+    rho = isa_density_kgpm3(altitude_m)
+    return UAV.stall_speed_mps * math.sqrt(isa_density_kgpm3(0.0) / rho)
 
 
 def _check_gusts(s: Scenario) -> None:
@@ -221,25 +283,39 @@ def _decode(section: str, cls, table, where: str, label: str | None = None, kind
     except msgspec.ValidationError as exc:
         text = str(exc)
         item = _ITEM.search(text)
-        if item:  # in a table of an array of tables: that table's own complaint, by its place
+        inner = (getattr(get_type_hints(cls).get(item.group(1)), "__args__", (None,))[0]
+                 if item and isinstance(cls, type) else None)
+        if isinstance(inner, type) and issubclass(inner, msgspec.Struct):
+            # in a table of an array of tables: that table's own complaint, by its place
             name, i = item.group(1), int(item.group(2))
-            _decode(f"{section}.{name}", get_type_hints(cls)[name].__args__[0], table[name][i],
-                    where, f"[[{section}.{name}]] {i + 1}")
-        unknown = re.match(r"Object contains unknown field `(.+)`", text)
-        if unknown:
+            _decode(f"{section}.{name}", inner, table[name][i], where,
+                    f"[[{section}.{name}]] {i + 1}")
+        if text.startswith("Object contains unknown field"):
             kinds = cls.__args__ if hasattr(cls, "__args__") else (cls,)
             known = [k for kind in kinds if table.get("kind", kind_tag(kind)) == kind_tag(kind)
                      for k in kind.__struct_fields__]
-            raise ScenarioError(f"{where}: unknown key {label} {unknown.group(1)} "
+            # Named from the table, not from msgspec's text: a key may hold any character.
+            extra = next((k for k in table if k not in known and k != "kind"), "")
+            raise ScenarioError(f"{where}: unknown key {label} {toml_key(extra)} "
                                 f"(known: {', '.join(known)})") from None
         at = _AT.search(text)
         key = at.group(1) if at else ""
-        message = text[:at.start()] if at else text
+        message = shown(text[:at.start()] if at else text)
         if key == "kind":
             raise ScenarioError(f"{where}: {label} kind = {table.get('kind')!r}; choose one of "
                                 f"{', '.join(kinds or maneuvers.kinds())}") from None
         place = f"{label} {key}" if key else label  # no key: the table's own (a missing key)
         raise ScenarioError(f"{where}: {place}: {message[0].lower()}{message[1:]}") from None
+
+
+def toml_key(key: str) -> str:
+    """A key as TOML writes it: bare, or quoted (escaped: one line whatever it holds)."""
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
+def shown(text: str) -> str:
+    """``text`` fit for a one-line message: as it is when printable, else quoted and escaped."""
+    return text if text.isprintable() else json.dumps(text)
 
 
 def kind_tag(cls) -> str | None:
@@ -253,7 +329,7 @@ def parse(text: str, name: str) -> Scenario:
         raise ScenarioError(f"{name}: not valid TOML ({exc})") from None
     unknown = set(data) - set(SECTIONS) - {"legs"}
     if unknown:
-        raise ScenarioError(f"{name}: unknown section [{sorted(unknown)[0]}] "
+        raise ScenarioError(f"{name}: unknown section [{toml_key(sorted(unknown)[0])}] "
                             f"(known: {', '.join(SECTIONS)}, [[legs]])")
     table = data.get("maneuver", {})
     if isinstance(table, dict):
@@ -268,7 +344,10 @@ def parse(text: str, name: str) -> Scenario:
                                     table, name)
     s = Scenario(name=name, **parts)
     validate(s)
-    return s
+    # After the checks, so that what is wrong in the sections given is said first.
+    if not {"flight", "maneuver", "legs"} & set(data):
+        raise ScenarioError(f"{name}: has no [flight], [maneuver] or [[legs]]: nothing to fly")
+    return _normalised(s)
 
 
 def _mission(data: dict, name: str) -> Mission:

@@ -147,6 +147,8 @@ def output_usage(command: str) -> str:
 
 def _mavlink(values, context):
     if values["mavlink"] is None:
+        if values["realtime"]:  # nothing else is paced: refused, not ignored
+            raise ValueError("--realtime paces a --mavlink stream; give --mavlink too")
         return None
     from flightfaux.telemetry.mavlink_sink import MavlinkSink
 

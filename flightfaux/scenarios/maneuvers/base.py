@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import msgspec
 import numpy as np
@@ -57,7 +57,7 @@ class Maneuver(msgspec.Struct, frozen=True, forbid_unknown_fields=True, tag_fiel
 
     #: The telemetry's columns for this maneuver; the monitor keeps ``kept_columns`` whole.
     columns = FLIGHT_COLUMNS
-    kept_columns: tuple[str, ...] = ()
+    kept_columns: ClassVar[tuple[str, ...]] = ()  # ClassVar: not a [maneuver] key
 
     def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float,
                   airspeeds_mps=()):
