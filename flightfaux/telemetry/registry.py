@@ -33,6 +33,7 @@ from flightfaux.sim.sink import Sink
 COMMANDS = {"fly": "the flight", "replay": "the replayed flight",
             "example": "each variant's states, inputs and errors"}
 MAVLINK_URL = "udpout:127.0.0.1:14550"  # mavlink_sink.DEFAULT_URL, here so --help needs no pymavlink
+GCS_SYSID = 255  # mavlink_commands.GCS_SYSID, likewise
 
 
 @dataclass(frozen=True)
@@ -152,7 +153,14 @@ def _mavlink(values, context):
         return None
     from flightfaux.telemetry.mavlink_sink import MavlinkSink
 
-    return MavlinkSink(values["mavlink"], realtime=values["realtime"])
+    sysid = values["gcs_sysid"]
+    try:
+        sysid = int(sysid)
+    except (TypeError, ValueError):
+        raise ValueError(f"--gcs-sysid {sysid!r}: give a system id 1-255") from None
+    if not 1 <= sysid <= 255:
+        raise ValueError(f"--gcs-sysid {sysid}: give a system id 1-255")
+    return MavlinkSink(values["mavlink"], realtime=values["realtime"], gcs_sysid=sysid)
 
 
 def _rerun(values, context):
@@ -185,6 +193,9 @@ register("mavlink", _mavlink,
                      "where QGroundControl and MAVProxy listen)"),
          Option("--realtime", action="store_true", default=False,
                 help="pace the run to the wall clock so a ground station shows it live"),
+         Option("--gcs-sysid", metavar="ID", default=GCS_SYSID,
+                help="the system id of the ground station whose commands the vehicle obeys "
+                     f"(default {GCS_SYSID}, QGroundControl's and MAVProxy's); others are ignored"),
          commands=("fly", "replay"))
 register("rerun", _rerun,
          Option("--rerun", metavar="TARGET",
