@@ -115,11 +115,11 @@ class Commander:
     """The commands of a flight: checked when given, applied between steps (see the module
     docstring).  ``log``: a :class:`CommandLog` of those applied."""
 
-    live = True  # commands arrive at any time: the loop asks for them often
-
     def __init__(self, scenario, reference, log: CommandLog | None = None):
         self.scenario, self.reference, self.log = scenario, reference, log
         self.commandable = isinstance(reference, guidance.MissionReference)
+        # Commands arrive at any time: the loop asks for them often, where any can be taken.
+        self.live = self.commandable
         self._queue: deque[Command] = deque()
         self._lock = threading.Lock()
         self._stored: tuple[tuple[float, ...], ...] = ()
@@ -213,10 +213,9 @@ def check_log(path: Path | str, scenario) -> list[tuple[int, Command]]:
 class Replay(Commander):
     """The commands of a log (commands.csv), each applied at the step it was flown at."""
 
-    live = False
-
     def __init__(self, scenario, reference, path: Path | str):
         super().__init__(scenario, reference)
+        self.live = False
         self.schedule = check_log(path, scenario)
         self._next = 0
 

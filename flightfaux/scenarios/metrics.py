@@ -21,13 +21,13 @@ class FlightMonitor:
 
     ``events``: the maneuver's (step, text).  ``failure_text(result)`` words a failure.
     ``keep``: columns kept whole, every control step from the start (:meth:`column`), for a
-    maneuver's own metrics.  ``watch``: (column, fn), fn(k0, values) -> events the column's
-    values show (a mission's leg changes).
+    maneuver's own metrics.  ``watch``: (columns, fn), fn(k0, *values) -> events the columns'
+    values show (a mission's leg and plan changes).
     """
 
     def __init__(self, columns, dt_s: float, settle_s: float, events=(), failure_text=None,
                  keep=(), watch=None):
-        watched = (watch[0],) if watch else ()
+        watched = tuple(watch[0]) if watch else ()
         missing = [c for c in (*NEEDS, *keep, *watched) if c not in columns]
         if missing:
             raise ValueError(f"FlightMonitor: the rows lack {', '.join(missing)}")
@@ -69,7 +69,7 @@ class FlightMonitor:
         out = [(step * dt, text, "info") for step, text in self.events
                if k0 <= step < k0 + len(rows)]
         if self.watch is not None:
-            out += self.watch[1](k0, rows[:, c[self.watch[0]]])
+            out += self.watch[1](k0, *(rows[:, c[name]] for name in self.watch[0]))
         for ts in t[sat]:
             if ts - self._last_saturated_s > SATURATION_GAP_S:
                 out.append((float(ts), "control saturated", "warning"))

@@ -90,8 +90,10 @@ def test_commands_are_flown_logged_and_replayed_to_the_bit(tmp_path):
     # Applied at the first 0.1 s boundary after the ground station gave them.
     steps = [k for k, _ in log]
     assert all(k % 12 == 0 for k in steps) and 10.0 <= steps[0] / 120 <= 10.3
-    assert [e["text"] for e in live["events"] if e["text"].startswith("command")] == [
+    assert [e["text"] for e in live["events"] if e["text"].startswith("command: ")] == [
         f"command: {ORBIT.describe()}", f"command: {SPEED.describe()}"]
+    # The new plan's legs are named as the commanded plan's, not the scenario's.
+    assert "commanded plan 1: leg 1" in [e["text"] for e in live["events"]]
     # The same flight again from the log, no ground station: the same bytes.
     again = fly(racetrack(), tmp_path / "again", commands=tmp_path / "live" / "commands.csv")
     assert again["completed"] and again["commands"]["applied"] == 2

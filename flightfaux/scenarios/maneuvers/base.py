@@ -75,7 +75,7 @@ class Maneuver(msgspec.Struct, frozen=True, forbid_unknown_fields=True, tag_fiel
         return {}
 
     def watcher(self, dt_s: float):
-        """(column, fn) for events the rows show as the flight goes, fn(k0, column's values)
+        """(columns, fn) for events the rows show as the flight goes, fn(k0, *columns' values)
         -> [(t_s, text, level)]; or None."""
 
     def params(self) -> dict[str, float]:

@@ -25,19 +25,27 @@ KEPT = ("t_s", "leg", "path_error_m", "path_captured", "h_m", "h_cmd_m", "airspe
 
 
 class LegEvents:
-    """An event at each leg's start, as the rows show the active leg change."""
+    """An event at each leg's start, as the rows show the active leg (or the plan) change:
+    the scenario's legs by their kind, a commanded plan's by their number in it."""
 
     def __init__(self, legs, dt_s: float):
-        self.legs, self.dt_s, self.last = legs, dt_s, -1
+        self.legs, self.dt_s, self.last = legs, dt_s, (-1.0, -1.0)
 
-    def __call__(self, k0: int, leg: np.ndarray):
+    def __call__(self, k0: int, leg: np.ndarray, plan: np.ndarray):
         out = []
-        for j in np.flatnonzero(np.diff(np.concatenate([[self.last], leg])) != 0):
-            i = int(leg[j])
-            text = (f"leg {i + 1}: {self.legs[i].kind}" if i < len(self.legs)
-                    else "mission complete: holding the last course")
+        pairs = np.column_stack([leg, plan])
+        changed = np.any(np.diff(np.vstack([self.last, pairs]), axis=0) != 0, axis=1)
+        for j in np.flatnonzero(changed):
+            i, p = int(leg[j]), int(plan[j])
+            if p > 0:
+                text = f"commanded plan {p}: leg {i + 1}"
+            elif i < len(self.legs):
+                text = f"leg {i + 1}: {self.legs[i].kind}"
+            else:
+                text = "mission complete: holding the last course"
             out.append(((k0 + j) * self.dt_s, text, "info"))
-        self.last = leg[-1] if leg.size else self.last
+        if leg.size:
+            self.last = (leg[-1], plan[-1])
         return out
 
 
@@ -66,7 +74,7 @@ class Mission(Maneuver, tag="mission"):
         return ref, ()
 
     def watcher(self, dt_s: float):
-        return "leg", LegEvents(self.legs, dt_s)
+        return ("leg", "plan"), LegEvents(self.legs, dt_s)
 
     def metrics(self, setup) -> dict:
         monitor, scenario = setup.monitor, setup.scenario
