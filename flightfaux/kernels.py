@@ -306,6 +306,140 @@ def care_newton(A, S, R1, P, tol, max_iter):
     return out, res, ok
 
 
+# ---- the discrete algebraic Riccati equation --------------------------------------------
+
+@kernel(allocates=False)
+def stein_into(X, Acl, Q, L, LU, rhs, sol):
+    """X with X - Acl^T X Acl = Q, symmetric Q (the discrete Lyapunov equation), the n(n+1)/2
+    unknowns of X solved at once as :func:`lyapunov_into` solves its equation; returns False
+    where the operator is singular (eigenvalues with lambda_i lambda_j = 1).
+
+    Each equation (i <= j) reads X[i, j] - sum_kl Acl[k, i] X[k, l] Acl[l, j] = Q[i, j].
+    L, LU (m x m), rhs, sol (m x 1) are its work space.
+    """
+    n = Acl.shape[0]
+    for a in range(L.shape[0]):
+        for b in range(L.shape[1]):
+            L[a, b] = 0.0
+    for i in range(n):
+        for j in range(i, n):
+            e = _sym_index(i, j, n)
+            rhs[e, 0] = Q[i, j]
+            L[e, e] += 1.0
+            for k in range(n):
+                a = Acl[k, i]
+                for l in range(n):
+                    L[e, _sym_index(k, l, n)] -= a * Acl[l, j]
+    ok = solve_into(sol, LU, L, rhs)
+    for i in range(n):
+        for j in range(i, n):
+            X[i, j] = X[j, i] = sol[_sym_index(i, j, n), 0]
+    return ok
+
+
+@kernel(allocates=False)
+def dare_residual_into(Res, Acl, P, A, B, R1, R2, G, GU, BtP, BtPA, K, AtP, AtPA):
+    """Res = A^T P A - (B^T P A)^T G^-1 B^T P A + R1 - P with G = B^T P B + R2, the DARE's
+    (3.43) residual, and Acl = A - B K with K = G^-1 B^T P A; returns the relative residual
+    ||Res|| / (||P|| + ||A^T P A|| + ||R1||) (Frobenius norms, riccati.dare_residual's), inf
+    where G is singular.  G, GU (m x m), BtP, BtPA, K (m x n), AtP, AtPA (n x n): work space."""
+    n, m = B.shape
+    matmul_tn_into(BtP, B, P)
+    matmul_into(G, BtP, B)
+    for i in range(m):
+        for j in range(m):
+            G[i, j] += R2[i, j]
+    matmul_into(BtPA, BtP, A)
+    if not solve_into(K, GU, G, BtPA):
+        return np.inf
+    matmul_tn_into(AtP, A, P)
+    matmul_into(AtPA, AtP, A)
+    matmul_tn_into(Res, BtPA, K)
+    for i in range(n):
+        for j in range(n):
+            Res[i, j] = AtPA[i, j] - Res[i, j] + R1[i, j] - P[i, j]
+    matmul_into(Acl, B, K)
+    for i in range(n):
+        for j in range(n):
+            Acl[i, j] = A[i, j] - Acl[i, j]
+    scale = frobenius(P) + frobenius(AtPA) + frobenius(R1)
+    return frobenius(Res) / max(scale, 1e-300)
+
+
+@kernel(allocates=False)
+def dare_newton_into(P, Acl, Res, A, B, R1, R2, floor, max_iter, Pn, Acln, Resn, D, Q, G, GU,
+                     BtP, BtPA, K, AtP, AtPA, L, LU, rhs, sol):
+    """Newton's method for the DARE (3.43) in correction form, from the symmetric P, which it
+    overwrites: (relative residual of P as given, of P returned, certified).
+
+    While the residual is above ``floor`` (at most ``max_iter`` times) the correction D of
+    D - Acl^T D Acl = Res(P) (:func:`stein_into`) is added to P, and kept only where it lowers
+    the residual; Acl and Res are those of the P returned.  From a stabilising P the
+    corrections converge quadratically (Hewer's iteration, written for the correction).
+    ``certified``: P was not corrected, or Lyapunov's theorem proves the corrected Acl
+    stable, P > 0 and P - Acl^T P Acl > 0 by more than their rounding (where the weights
+    are only semidefinite it may not: the caller then looks at Acl's eigenvalues).
+    Pn, Acln, Resn, D, Q (n x n), the rest (:func:`dare_residual_into`, :func:`stein_into`):
+    work space.
+    """
+    n = P.shape[0]
+    res0 = dare_residual_into(Res, Acl, P, A, B, R1, R2, G, GU, BtP, BtPA, K, AtP, AtPA)
+    res = res0
+    it = 0
+    moved = False
+    while res > floor and it < max_iter and math.isfinite(res):
+        it += 1
+        for i in range(n):
+            for j in range(n):
+                Q[i, j] = 0.5 * (Res[i, j] + Res[j, i])
+        if not stein_into(D, Acl, Q, L, LU, rhs, sol):
+            break
+        for i in range(n):
+            for j in range(n):
+                Pn[i, j] = P[i, j] + D[i, j]
+        rn = dare_residual_into(Resn, Acln, Pn, A, B, R1, R2, G, GU, BtP, BtPA, K, AtP, AtPA)
+        if not rn < res:
+            break
+        copy_into(P, Pn)
+        copy_into(Acl, Acln)
+        copy_into(Res, Resn)
+        res = rn
+        moved = True
+    if not moved:
+        return res0, res, True
+    # Q = P - Acl^T P Acl; each positive definite with a margin of 10 n EPS times the norms
+    # it is computed from (D, Pn: work space).
+    matmul_tn_into(D, Acl, P)
+    matmul_into(Pn, D, Acl)
+    margin = 10.0 * n * 2.220446049250313e-16 * (frobenius(P) + frobenius(Pn))
+    for i in range(n):
+        for j in range(n):
+            Q[i, j] = P[i, j] - Pn[i, j] - (margin if i == j else 0.0)
+            Pn[i, j] = P[i, j] - (margin if i == j else 0.0)
+    return res0, res, is_positive_definite_into(Pn, D) and is_positive_definite_into(Q, D)
+
+
+@kernel
+def dare_newton(P, A, B, R1, R2, floor, max_iter):
+    """(P, Acl, Res, residual before, residual after, certified) of :func:`dare_newton_into` at
+    each point of the stacks P, A (N x n x n), B (N x n x m), on a copy of P; ``max_iter = 0``
+    gives the residuals alone.  Each point is computed alike whatever the stack around it."""
+    N, n, m = B.shape
+    q = n * (n + 1) // 2 if max_iter > 0 else 1
+    out, Acl, Res = P.copy(), np.empty_like(P), np.empty_like(P)
+    res0, res, certified = np.empty(N), np.empty(N), np.empty(N, dtype=np.bool_)
+    e = np.empty
+    Pn, Acln, Resn, D, Q, AtP, AtPA = e((n, n)), e((n, n)), e((n, n)), e((n, n)), e((n, n)), \
+        e((n, n)), e((n, n))
+    G, GU, BtP, BtPA, K = e((m, m)), e((m, m)), e((m, n)), e((m, n)), e((m, n))
+    L, LU, rhs, sol = e((q, q)), e((q, q)), e((q, 1)), e((q, 1))
+    for p in range(N):
+        res0[p], res[p], certified[p] = dare_newton_into(
+            out[p], Acl[p], Res[p], A[p], B[p], R1, R2, floor, max_iter, Pn, Acln, Resn, D, Q, G,
+            GU, BtP, BtPA, K, AtP, AtPA, L, LU, rhs, sol)
+    return out, Acl, Res, res0, res, certified
+
+
 # ---- the forward Riccati equation -------------------------------------------------------
 
 @kernel(allocates=False)

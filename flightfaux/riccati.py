@@ -10,6 +10,8 @@ weight; P the control Riccati solution; K the gain.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -17,7 +19,10 @@ from flightfaux import kernels
 
 
 class RiccatiError(RuntimeError):
-    """A Riccati equation has no acceptable solution (not stabilising, non-finite, escaped)."""
+    """A Riccati equation has no acceptable solution (not stabilising, non-finite, escaped).
+
+    The message says why in one line: not stabilisable, a mode on the imaginary axis or the
+    unit circle, a singular R2 (CARE) or R2 + B^T P B (DARE), non-finite data, ..."""
 
 
 def _sym(P: np.ndarray) -> np.ndarray:
@@ -90,16 +95,37 @@ def discrete_gain(P, A, B, R2) -> np.ndarray:
     return -_solve_small(BtP @ B + np.atleast_2d(R2), BtP @ A)
 
 
-def _validated(P, closed_loop_eigs, stable, what: str) -> np.ndarray:
-    if not np.all(np.isfinite(P)):
-        raise RiccatiError(f"{what}: solution is not finite")
-    if not stable(closed_loop_eigs):
-        raise RiccatiError(f"{what}: solution is not stabilising "
-                           f"(closed-loop eigenvalues {np.round(closed_loop_eigs, 6).tolist()})")
-    return _sym(P)
+EPS = np.finfo(float).eps
+
+# Acceptance (issue 14).  A relative residual of n EPS is the rounding of the residual's own
+# evaluation (each entry an n-term sum of products): below it two answers cannot be ranked.
+# A solution is accepted at ACCEPT_FACTOR n EPS, within the spread of backward-stable solvers'
+# residuals (scipy's own run from 1e-16 to 3e-14 on well-conditioned problems); where it
+# cannot be reached, the best residual of the answers found (refined and scipy's) is taken.
+ACCEPT_FACTOR = 10.0
+CARE_TOL = 1e-9  # an eigenvector answer above this is not trusted at all (nor care_from_guess's)
+DARE_NEWTON_MAX_ITER = 3  # corrections of an answer near the solution: one suffices, as a rule
+KRONECKER_MAX_N = 12  # up to this size the DARE's corrections are compiled (n(n+1)/2 unknowns)
 
 
-CARE_TOL = 1e-9  # relative residual accepted from the fast path before falling back to scipy
+def accept_tol(n: int) -> float:
+    """The relative residual at which an answer is accepted as it is: ACCEPT_FACTOR n EPS."""
+    return ACCEPT_FACTOR * n * EPS
+
+
+def _stabilising(Acl, discrete: bool) -> bool:
+    """Whether the closed loop Acl is stable by more than the rounding of its eigenvalues,
+    n EPS times the largest |eigenvalue| (1 at least for the DARE): an eigenvalue on the
+    imaginary axis or the unit circle computed a hair inside it does not make a solution
+    stabilising."""
+    try:
+        e = np.linalg.eigvals(Acl)
+    except (np.linalg.LinAlgError, ValueError):
+        return False
+    if not np.all(np.isfinite(e)):
+        return False
+    margin = Acl.shape[-1] * EPS * max(float(np.abs(e).max(initial=0.0)), float(discrete))
+    return bool(np.all(np.abs(e) < 1.0 - margin) if discrete else np.all(e.real < -margin))
 
 
 def _from_stable_subspace(V, stable, n: int):
@@ -116,19 +142,29 @@ def _from_stable_subspace(V, stable, n: int):
     return _sym(P.real)
 
 
+# Eigenvalues this close (relative) to the imaginary axis or the unit circle are not split
+# into stable and unstable by the eigenvector paths, which then leave the problem to scipy:
+# a double eigenvalue on the axis (a mode there that R1 weighs but B cannot move) is computed
+# as a pair split by about sqrt(EPS), one each side.
+SPLIT_MARGIN = float(np.sqrt(EPS))
+
+
 def _care_hamiltonian(A, S, R1):
     """P from the stable eigenvectors of the Hamiltonian [[A, -S], [-R1, -A^T]], or None.
 
     Small dense problems (the aircraft's 6x6 and 4x4) cost one 2n x 2n eigen-
     decomposition here, an order of magnitude less than scipy's ordered-QZ
-    solver; ``None`` means this path cannot vouch for its answer.
+    solver; ``None`` means this path cannot vouch for its answer (eigenvalues within
+    SPLIT_MARGIN of the imaginary axis among them: scipy's solver may still separate them).
     """
     n = A.shape[0]
-    w, V = np.linalg.eig(np.block([[A, -S], [-R1, -A.T]]))
+    try:
+        w, V = np.linalg.eig(np.block([[A, -S], [-R1, -A.T]]))
+    except (np.linalg.LinAlgError, ValueError):
+        return None
     scale = max(np.abs(w).max(), 1.0)
-    if np.any(np.abs(w.real) <= 1e-10 * scale):
-        raise RiccatiError("CARE has no stabilising solution: the Hamiltonian has eigenvalues "
-                           "on the imaginary axis (an uncontrollable or unobservable mode there)")
+    if np.any(np.abs(w.real) <= SPLIT_MARGIN * scale):
+        return None
     return _from_stable_subspace(V, w.real < 0, n)
 
 
@@ -154,33 +190,103 @@ def care_from_guess(A, B, R1, R2inv, P_guess) -> np.ndarray | None:
     return P if ok and res <= CARE_TOL else None
 
 
+def _care_refined(P, A, S, R1, max_iter: int = 4):
+    """(P, relative residual) after corrections D of Acl^T D + D Acl = -Res(P), each kept only
+    where it lowers the residual (stopping at n EPS).
+
+    Acl = A - S P is that of P as given, in real Schur form Acl = U T U^T once, each
+    correction a triangular solve (LAPACK trsyl): Newton's method with its first Jacobian
+    kept (the chord method), which from an answer near the solution converges as fast as
+    refinement needs, at a fraction of a Schur decomposition per step on large problems.
+    """
+    res = _care_residual(P, A, S, R1)
+    floor = A.shape[0] * EPS
+    if not res > floor:  # or NaN
+        return P, res
+    try:
+        T, U = sla.schur(A - S @ P)
+    except (np.linalg.LinAlgError, ValueError):
+        return P, res
+    trsyl = sla.get_lapack_funcs("trsyl", (T,))
+    for _ in range(max_iter):
+        Res = _sym(A.T @ P + P @ A - (P @ S) @ P + R1)
+        try:
+            Y, scale, info = trsyl(T, T, -(U.T @ Res @ U), trana="T", tranb="N")
+        except (np.linalg.LinAlgError, ValueError):
+            break
+        if info < 0 or not scale > 0:
+            break
+        Pn = _sym(P + U @ (Y / scale) @ U.T)
+        if not np.all(np.isfinite(Pn)):
+            break
+        rn = _care_residual(Pn, A, S, R1)
+        if not rn < res:
+            break
+        P, res = Pn, rn
+        if not res > floor:
+            break
+    return P, res
+
+
 def care(A, B, R1, R2) -> np.ndarray:
     """Stabilising solution P of the CARE A^T P + P A - P S P + R1 = 0, (2.10), (5.11).
 
-    Tries the Hamiltonian eigenvector solution first and accepts it when its
-    relative residual is below CARE_TOL; otherwise uses scipy's Schur solver.
-    Raises RiccatiError where (A, B) is not stabilisable at this point or the
-    Hamiltonian has eigenvalues on the imaginary axis.
+    The Hamiltonian eigenvector solution is returned as it is when its relative residual is
+    at most :func:`accept_tol` (n EPS times ACCEPT_FACTOR).  Otherwise it is refined by
+    Newton corrections, and returned once refined to that residual with a stable closed
+    loop; failing that, scipy's Schur solver runs (refined alike where its residual is
+    above the tolerance) and the stabilising answer with the smallest residual is returned:
+    never a worse one than scipy's.  Raises RiccatiError, with the reason, where there is
+    no stabilising solution (not stabilisable, a mode on the imaginary axis, R2 singular).
     """
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
-    S = B @ np.linalg.solve(R2, B.T)
-    P = _care_hamiltonian(A, S, R1)
-    if P is not None and _care_residual(P, A, S, R1) <= CARE_TOL:
-        return P
+    n = A.shape[0]
     try:
-        P = sla.solve_continuous_are(A, B, R1, R2)
+        S = B @ np.linalg.solve(R2, B.T)
+    except np.linalg.LinAlgError:
+        raise RiccatiError("CARE has no solution: R2 is singular (the CARE needs R2 "
+                           "invertible)") from None
+    tol = accept_tol(n)
+    candidates = []
+    P = _care_hamiltonian(A, S, R1)
+    if P is not None:
+        res = _care_residual(P, A, S, R1)
+        if res <= tol:
+            return P
+        refined, res_refined = _care_refined(P, A, S, R1)
+        if res_refined < res and _stabilising(A - S @ refined, discrete=False):
+            P, res = refined, res_refined
+        if res <= tol:
+            return P
+        if res <= CARE_TOL:
+            candidates.append((res, P))
+    detail = None
+    try:
+        P = _sym(sla.solve_continuous_are(A, B, R1, R2))
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise RiccatiError(f"CARE has no stabilising solution: {exc}") from None
-    K = continuous_gain(P, B, R2)
-    return _validated(P, np.linalg.eigvals(A + B @ K), lambda e: np.all(e.real < 0), "CARE")
+        detail = str(exc)
+    else:
+        if np.all(np.isfinite(P)) and _stabilising(A - S @ P, discrete=False):
+            res = _care_residual(P, A, S, R1)
+            if res > tol and all(res < r for r, _ in candidates):  # else the first is better
+                refined, res_refined = _care_refined(P, A, S, R1)
+                if res_refined < res and _stabilising(A - S @ refined, discrete=False):
+                    P, res = refined, res_refined
+            candidates.append((res, P))
+        else:
+            detail = "scipy's solution is not stabilising"
+    if not candidates:
+        raise RiccatiError(why_no_solution("CARE", A, B, R1, R2, detail))
+    return min(candidates, key=lambda c: c[0])[1]
 
 
 def _dare_symplectic(A, B, R1, R2):
     """P from the stable eigenvectors of the symplectic matrix of the DARE, or None.
 
-    Z = [[A + S A^-T R1, -S A^-T], [-A^-T R1, A^-T]] (S = B R2^-1 B^T) needs A
-    invertible, which the Euler models I + Ts A_c are; one 2n x 2n eigen-
-    decomposition replaces scipy's ordered QZ.  ``None``: cannot vouch for it.
+    Z = [[A + S A^-T R1, -S A^-T], [-A^-T R1, A^-T]] (S = B R2^-1 B^T) needs A and R2
+    invertible, which the Euler models I + Ts A_c and their weights are; one 2n x 2n eigen-
+    decomposition replaces scipy's ordered QZ.  ``None``: cannot vouch for it (eigenvalues
+    within SPLIT_MARGIN of the unit circle among them: scipy's solver may still split them).
     Stacks A (N, n, n), B (N, n, m): a list of N answers from one call for all.
     """
     n = A.shape[-1]
@@ -190,61 +296,218 @@ def _dare_symplectic(A, B, R1, R2):
         return None
     if not np.all(np.isfinite(AinvT)) or np.abs(AinvT).max() > 1e8:
         return None
-    S = B @ np.linalg.solve(R2, B.mT)
-    Z = np.concatenate([np.concatenate([A + S @ AinvT @ R1, -S @ AinvT], axis=-1),
-                        np.concatenate([-AinvT @ R1, AinvT], axis=-1)], axis=-2)
-    w, V = np.linalg.eig(Z)
+    try:
+        S = B @ np.linalg.solve(R2, B.mT)
+        Z = np.concatenate([np.concatenate([A + S @ AinvT @ R1, -S @ AinvT], axis=-1),
+                            np.concatenate([-AinvT @ R1, AinvT], axis=-1)], axis=-2)
+        w, V = np.linalg.eig(Z)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
     mod = np.abs(w)
-    if np.any(np.abs(mod - 1.0) <= 1e-10):
-        raise RiccatiError("DARE has no stabilising solution: the symplectic matrix has "
-                           "eigenvalues on the unit circle (an uncontrollable or unobservable "
-                           "mode there)")
     if A.ndim == 2:
+        if np.any(np.abs(mod - 1.0) <= SPLIT_MARGIN):
+            return None
         return _from_stable_subspace(V, mod < 1.0, n)
     # eig of one matrix with real eigenvalues returns real vectors; a stack is complex if any
     # matrix's are: take each point's as eig of it alone would give, so that it rounds alike.
-    return [_from_stable_subspace(v if np.any(wi.imag) else v.real, m < 1.0, n)
+    return [None if np.any(np.abs(m - 1.0) <= SPLIT_MARGIN)
+            else _from_stable_subspace(v if np.any(wi.imag) else v.real, m < 1.0, n)
             for v, wi, m in zip(V, w, mod, strict=True)]
+
+
+def _dare_refined(P, A, B, R1, R2, refine: bool = True):
+    """Newton corrections of the stacks P, A (N, n, n), B (N, n, m) towards the DARE's solution,
+    each point as it would be alone: (P, its relative residual, acceptable, the residual of
+    P as given) with ``acceptable`` False where a correction was taken and left the closed
+    loop not stable.  ``refine=False``: the residuals alone.
+
+    Up to KRONECKER_MAX_N the corrections (kernels.dare_newton) are compiled, the residual
+    and a Lyapunov certificate of the corrected closed loop computed in the same call: a few
+    microseconds for the examples' 2x2 to 8x8 problems.  Above it each point's Stein
+    equation is scipy's.
+    """
+    n = A.shape[-1]
+    P, A, B, R1, R2 = _f64(P), _f64(A), _f64(B), _f64(R1), _f64(R2)
+    floor = n * EPS
+    if not refine:
+        out, _, _, res0, res, ok = kernels.dare_newton(P, A, B, R1, R2, floor, 0)
+        return out, res, ok, res0
+    if n <= KRONECKER_MAX_N:
+        out, Acl, _, res0, res, ok = kernels.dare_newton(P, A, B, R1, R2, floor,
+                                                         DARE_NEWTON_MAX_ITER)
+    else:
+        out, Acl, Res, res0, res, _ = kernels.dare_newton(P, A, B, R1, R2, floor, 0)
+        for i in range(len(out)):
+            for _ in range(DARE_NEWTON_MAX_ITER):
+                if not res[i] > floor:
+                    break
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore", RuntimeWarning)
+                        D = sla.solve_discrete_lyapunov(Acl[i].T, _sym(Res[i]))
+                except (np.linalg.LinAlgError, ValueError):
+                    break
+                trial = _f64((out[i] + _sym(D))[None])
+                t_P, t_Acl, t_Res, _, t_res, _ = kernels.dare_newton(
+                    trial, A[i:i + 1], B[i:i + 1], R1, R2, floor, 0)
+                if not t_res[0] < res[i]:
+                    break
+                out[i], Acl[i], Res[i], res[i] = t_P[0], t_Acl[0], t_Res[0], t_res[0]
+        ok = ~(res < res0)  # not corrected: stabilising as it was
+    # Where the compiled certificate (P > 0, P - Acl^T P Acl > 0) does not vouch for a
+    # corrected P, Acl's eigenvalues decide.
+    for i in np.flatnonzero(~ok):
+        ok[i] = _stabilising(Acl[i], discrete=True)
+    return out, res, ok, res0
 
 
 def dare(A, B, R1, R2) -> np.ndarray:
     """Stabilising solution P of the DARE (3.43), (5.24).
 
-    Tries the symplectic eigenvector solution first and accepts it when its
-    relative residual is below CARE_TOL; otherwise scipy's QZ solver on the
-    weights divided by ||R2|| (the DARE is homogeneous in (R1, R2) and the gain
-    unchanged; scipy fails on well-posed problems with R2 >> R1 otherwise).
-    Stacks A (N, n, n) and B (N, n, m) or (n, m) give the N solutions, stacked.
+    The symplectic eigenvector solution, built with A^-1, is less accurate than its
+    residual check alone would admit (1e-13 to 1e-10 on the examples' Euler models, where
+    scipy reaches 1e-15): it is given Newton corrections (compiled, :func:`_dare_refined`)
+    while its relative residual is above n EPS, and returned once at most
+    :func:`accept_tol` with a stable closed loop.  Failing that, scipy's QZ solver runs on
+    the weights divided by ||R2|| (the DARE is homogeneous in (R1, R2) and the gain
+    unchanged; scipy fails on well-posed problems with R2 >> R1 otherwise), refined alike,
+    and the stabilising answer with the smallest residual is returned.  R2 may be singular
+    where R2 + B^T P B is not.  Raises RiccatiError, with the reason, where there is no
+    stabilising solution.  Stacks A (N, n, n) and B (N, n, m) or (n, m) give the N
+    solutions, stacked.
     """
     if np.ndim(A) == 3:
         return _dare_stack(np.asarray(A, dtype=float), np.asarray(B, dtype=float), R1, R2)
     A, B, R1, R2 = _check_shapes(A, B, R1, R2)
+    n = A.shape[0]
+    tol = accept_tol(n)
+    candidates = []
     P = _dare_symplectic(A, B, R1, R2)
-    if P is not None and dare_residual(P, A, B, R1, R2) <= CARE_TOL:
-        return P
-    c = float(np.linalg.norm(R2, 2))
+    if P is not None:
+        refined, res, ok, res0 = _dare_refined(P[None], A[None], B[None], R1, R2)
+        if ok[0] and res[0] <= tol:
+            return refined[0]
+        res, P = (res[0], refined[0]) if ok[0] else (res0[0], P)  # stabilising as it was
+        if res <= CARE_TOL:
+            candidates.append((res, P))
     try:
-        P = c * sla.solve_discrete_are(A, B, R1 / c, R2 / c)
+        c = float(np.linalg.norm(R2, 2))
+    except np.linalg.LinAlgError:  # not finite, which scipy reports
+        c = 1.0
+    if not (c > 0 and np.isfinite(c)):
+        c = 1.0  # R2 = 0 (or not finite, which scipy reports)
+    detail = None
+    try:
+        P = _sym(c * sla.solve_discrete_are(A, B, R1 / c, R2 / c))
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise RiccatiError(f"DARE has no stabilising solution: {exc}") from None
-    K = discrete_gain(P, A, B, R2)
-    return _validated(P, np.linalg.eigvals(A + B @ K), lambda e: np.all(np.abs(e) < 1), "DARE")
+        detail = str(exc)
+    else:
+        try:
+            with np.errstate(all="ignore"):  # a singular B^T P B + R2: not finite, refused below
+                K = discrete_gain(P, A, B, R2)
+        except np.linalg.LinAlgError:
+            K = None
+        if K is not None and np.all(np.isfinite(P)) and _stabilising(A + B @ K, discrete=True):
+            _, _, _, res0 = _dare_refined(P[None], A[None], B[None], R1, R2, refine=False)
+            if res0[0] > tol and all(res0[0] < r for r, _ in candidates):
+                refined, res, ok, _ = _dare_refined(P[None], A[None], B[None], R1, R2)
+                candidates.append((res[0], refined[0]) if ok[0] else (res0[0], P))
+            else:
+                candidates.append((res0[0], P))
+        else:
+            detail = "scipy's solution is not stabilising"
+    if not candidates:
+        raise RiccatiError(why_no_solution("DARE", A, B, R1, R2, detail))
+    return min(candidates, key=lambda c: c[0])[1]
 
 
 def _dare_stack(A, B, R1, R2) -> np.ndarray:
     """:func:`dare` at each point of a stack, each point's solution equal to the bit to dare's
-    for it alone: the symplectic path and its residual check in one call for all points, and
-    dare itself for the points that check does not pass.  A point without a stabilising
-    solution raises RiccatiError for the stack, as dare raises for it."""
+    for it alone: the symplectic path for all points in one call, their corrections in
+    another, and dare itself for the points those do not settle.  A point without a
+    stabilising solution raises RiccatiError for the stack, as dare raises for it."""
     B = np.broadcast_to(B, A.shape[:1] + B.shape[-2:])
     _, _, R1, R2 = _check_shapes(A[0], B[0], R1, R2)
     fast = _dare_symplectic(A, B, R1, R2) or [None] * len(A)
-    # Checked on A and B as given: a copy in another memory layout could round the residual
-    # differently from dare's own check and decide a point near CARE_TOL the other way.
-    trial = np.stack([np.zeros(A.shape[1:]) if P is None else P for P in fast])
-    ok = dare_residual(trial, A, B, R1, R2) <= CARE_TOL
-    return np.stack([P if P is not None and good else dare(A[i], B[i], R1, R2)
-                     for i, (P, good) in enumerate(zip(fast, ok, strict=True))])
+    done = [i for i, P in enumerate(fast) if P is not None]
+    out: list = [None] * len(A)
+    if done:
+        P, res, ok, _ = _dare_refined(np.stack([fast[i] for i in done]), A[done], B[done], R1, R2)
+        tol = accept_tol(A.shape[-1])
+        for j, i in enumerate(done):
+            if ok[j] and res[j] <= tol:
+                out[i] = P[j]
+    return np.stack([P if P is not None else dare(A[i], B[i], R1, R2)
+                     for i, P in enumerate(out)])
+
+
+def _fmt(z) -> str:
+    z = complex(z)
+    return f"{z.real:.6g}" if z.imag == 0 else f"{z.real:.6g}{z.imag:+.6g}j"
+
+
+def why_no_solution(kind: str, A, B, R1, R2, detail: str | None = None) -> str:
+    """The reason, in one line, that the CARE or DARE (``kind``) of (A, B, R1, R2) has no
+    stabilising solution, for RiccatiError: non-finite data, a singular R2, (A, B) not
+    stabilisable, a mode on the imaginary axis (CARE) or unit circle (DARE) not observable
+    through R1, the Hamiltonian's or symplectic pencil's eigenvalues there (indefinite
+    weights), or else ``detail`` (what the solver said)."""
+    what = f"{kind} has no stabilising solution"
+    discrete = kind == "DARE"
+    where = "unit circle" if discrete else "imaginary axis"
+    if not all(np.all(np.isfinite(M)) for M in (A, B, R1, R2)):
+        return f"{what}: A, B, R1 or R2 is not finite"
+    n, m = B.shape
+    r2_scale = float(np.linalg.norm(R2, 1))
+    r2_sv = np.linalg.svd(R2, compute_uv=False)
+    r2_singular = r2_sv[-1] == 0 or r2_sv[-1] < EPS * r2_scale
+    if r2_singular and not discrete:
+        return f"{what}: R2 is singular (the CARE needs R2 invertible)"
+    lam = np.linalg.eigvals(A)
+    scale = max(float(np.linalg.norm(A, 2)), float(np.linalg.norm(B, 2)), EPS)
+    rank_tol = np.sqrt(EPS) * scale
+    eye = np.eye(n)
+    edge = (np.abs(np.abs(lam) - 1.0) if discrete else np.abs(lam.real)) <= np.sqrt(EPS) * max(
+        1.0 if discrete else float(np.abs(lam).max()), EPS)
+    unstable = (np.abs(lam) >= 1.0) if discrete else (lam.real >= 0)
+    for z in lam[unstable | edge]:
+        if np.linalg.svd(np.hstack([A - z * eye, B]), compute_uv=False)[-1] <= rank_tol:
+            return (f"{what}: (A, B) is not stabilisable (the mode of A at {_fmt(z)} is not "
+                    f"controllable)")
+    r1_tol = np.sqrt(EPS) * max(float(np.linalg.norm(R1, 2)), scale)
+    for z in lam[edge]:
+        if np.linalg.svd(np.vstack([A - z * eye, R1]), compute_uv=False)[-1] <= r1_tol:
+            return (f"{what}: the mode of A at {_fmt(z)} on the {where} is not observable "
+                    f"through R1")
+    if r2_singular:
+        # Every input direction that R2 does not weight must act through B, or
+        # R2 + B^T P B is singular for every P.
+        _, s, Vt = np.linalg.svd(R2)
+        null = Vt[s <= EPS * max(r2_scale, EPS)].T
+        if null.size and np.linalg.svd(B @ null, compute_uv=False).min(initial=np.inf) <= rank_tol:
+            return f"{what}: R2 + B^T P B is singular for every P (an input R2 does not weigh " \
+                   f"moves nothing through B)"
+    try:
+        if discrete:  # the pencil of scipy's solver, [[A, 0, B], [-R1, I, 0], [0, 0, R2]] - z [...]
+            H = np.block([[A, np.zeros((n, n)), B], [-R1, eye, np.zeros((n, m))],
+                          [np.zeros((m, n)), np.zeros((m, n)), R2]])
+            J = np.block([[eye, np.zeros((n, n + m))], [np.zeros((n, n)), A.T, np.zeros((n, m))],
+                          [np.zeros((m, n)), -B.T, np.zeros((m, m))]])
+            w = sla.eigvals(H, J)
+            w = w[np.isfinite(w)]
+            near = np.abs(np.abs(w) - 1.0) <= np.sqrt(EPS)
+        else:
+            S = B @ np.linalg.solve(R2, B.T)
+            w = np.linalg.eigvals(np.block([[A, -S], [-R1, -A.T]]))
+            near = np.abs(w.real) <= np.sqrt(EPS) * max(float(np.abs(w).max()), EPS)
+    except (np.linalg.LinAlgError, ValueError):
+        near = np.zeros(0, dtype=bool)
+    if np.any(near):
+        pencil = "symplectic pencil" if discrete else "Hamiltonian"
+        return (f"{what}: the {pencil} has eigenvalues on the {where} (to within "
+                f"{np.sqrt(EPS):.0e}): a mode there is uncontrollable or unobservable, or the "
+                f"weights are indefinite")
+    return f"{what}: {detail or 'no stabilising answer was found'}".replace("\n", " ")
 
 
 def riccati_rhs(P, A, S, R1) -> np.ndarray:
