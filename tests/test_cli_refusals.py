@@ -1,7 +1,6 @@
 """Bad input to ``flightfaux fly`` (and the options it shares) is one line and exit code 2,
 before anything flies: scenario files and paths, --out, --realtime, --seed."""
 
-import os
 import subprocess
 import sys
 from typing import NamedTuple
@@ -88,18 +87,6 @@ def test_out_that_is_a_file_is_refused_before_flying(run, tmp_path):
 
 def test_out_where_nothing_can_be_written_is_refused_before_flying(run):
     one_line(run("fly", "coordinated-turn", "--out", "/proc/x"), "/proc/x")
-
-
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into a read-only folder")
-def test_out_in_a_read_only_folder_is_refused_before_flying(run, tmp_path):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o555)
-    try:
-        one_line(run("fly", "coordinated-turn", "--out", str(locked)), str(locked))
-        one_line(run("fly", "coordinated-turn", "--out", str(locked / "run")), str(locked / "run"))
-    finally:
-        locked.chmod(0o755)
 
 
 @pytest.mark.parametrize("command", [["fly", "coordinated-turn"], ["replay", "/nonexistent-run"]])

@@ -168,8 +168,8 @@ SCIPY_DATA = Path(sla.__file__).parent / "tests" / "data"
 
 def _scipy_data(k):
     path = SCIPY_DATA / f"carex_{k}_data.npz"
-    if not path.exists():
-        pytest.skip(f"scipy's test data for CAREX {k} is not installed ({path})")
+    # scipy's wheels ship their tests' data; without it these problems cannot be posed.
+    assert path.exists(), f"scipy's test data for CAREX {k} is not installed ({path})"
     with np.load(path) as f:
         return f["A"], f["B"], f["Q"], f["R"]
 
