@@ -70,15 +70,6 @@ def _run_folder(command: str, out: Path) -> Path:
     return out
 
 
-def _warn_first_compile() -> None:
-    from flightfaux import jit
-    from flightfaux.sim import loop
-
-    if not jit.compiled_here(loop.step):
-        print("compiling flightfaux's kernels: the first run on this machine takes about a "
-              "minute longer", file=sys.stderr, flush=True)
-
-
 def _fly(args) -> int:
     from flightfaux import scenarios
 
@@ -106,8 +97,13 @@ def _fly(args) -> int:
     sinks = _sinks(args, out)
     print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
           f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
-    _warn_first_compile()
-    summary = fly(scenario, out, sinks=list(sinks.values()), commands=args.commands)
+    from flightfaux.sim.sink import FileError
+
+    try:  # the loop says when this flight's step must be compiled first
+        summary = fly(scenario, out, sinks=list(sinks.values()), commands=args.commands)
+    except FileError as exc:  # a full disk, say: one line, what each file kept
+        print(f"flightfaux fly: {exc}", file=sys.stderr)
+        return 1
     _print_summary(summary)
     return 0 if summary["completed"] else 1
 

@@ -11,6 +11,8 @@ what was flown up to then is written all the same.
 
 from __future__ import annotations
 
+import os
+import shutil
 from dataclasses import asdict
 from pathlib import Path
 
@@ -18,8 +20,10 @@ from flightfaux.autopilot.dual_loop import Weights
 from flightfaux.scenarios import Scenario
 from flightfaux.scenarios.build import FlightSetup, build, failure_text
 from flightfaux.scenarios.commands import CommandLog, Commander, Replay
+from flightfaux.sim import signals
 from flightfaux.sim.loop import Result, run
-from flightfaux.sim.sink import Sink, SinkSet
+from flightfaux.sim.sink import FileError, Sink, SinkSet
+from flightfaux.telemetry.figures_sink import FIGURES, FIGURES_TMP
 from flightfaux.telemetry.files import CsvSink, SummarySink
 
 
@@ -39,35 +43,116 @@ def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Si
 def fly_setup(setup: FlightSetup, out_dir: Path | str | None = None, *,
               sinks: list[Sink] | None = None, commands: Path | str | None = None) -> dict:
     """Fly a built flight (:func:`flightfaux.scenarios.build.build`, whose parts a caller may
-    change first) as :func:`fly` does."""
-    files: list[Sink] = ([CsvSink(Path(out_dir) / "telemetry.csv"),
-                          SummarySink(Path(out_dir) / "summary.json")] if out_dir else [])
+    change first) as :func:`fly` does.
+
+    ``out_dir`` is the run folder: the files an earlier run left there (:func:`clear_run`)
+    go before this one writes, and summary.json comes last, whole, so a reader never sees
+    the files of two runs side by side.  A file of the run that cannot be written (a full
+    disk) ends the flight and raises :class:`~flightfaux.sim.sink.FileError` once every
+    sink is finished: one line naming the file and what it kept.
+    """
+    out = Path(out_dir) if out_dir else None
     links = [s for s in sinks or () if hasattr(s, "bind_commands")]
     log = None
-    if links or commands is not None:
-        # The log replayed is read before this flight's own is opened: it may be the same file.
-        setup.commander = (Replay(setup.scenario, setup.reference, commands)
-                           if commands is not None else Commander(setup.scenario, setup.reference))
-        if out_dir:
-            setup.commander.log = log = CommandLog(Path(out_dir) / "commands.csv")
-        for link in links:
-            link.bind_commands(setup.commander)
-    summary: dict = {}
+    # Signals end the flight from here to the last file (loop.run), never between two files.
+    with signals.as_exceptions():
+        commanded = bool(links) or commands is not None
+        if commanded:
+            # The log replayed is read before the folder is cleared and this flight's own log
+            # is opened: it may be the same file.
+            setup.commander = (Replay(setup.scenario, setup.reference, commands)
+                               if commands is not None
+                               else Commander(setup.scenario, setup.reference))
+        if out is not None:
+            clear_run(out)
+        if commanded:
+            if out is not None:
+                setup.commander.log = log = _CommandFile(out / "commands.csv")
+            for link in links:
+                link.bind_commands(setup.commander)
+        summary: dict = {}
 
-    def summarise(result: Result) -> dict:
-        summary.update(flight_summary(setup, result))
-        return summary
+        def summarise(result: Result) -> dict:
+            summary.update(flight_summary(setup, result))
+            return summary
 
-    fan = SinkSet(files + list(sinks or []))
-    try:
-        run(setup.plant, setup.policy, setup.reference, setup.recorder, steps=setup.steps,
-            sinks=fan, meta=setup.meta, monitor=setup.monitor, every=setup.every,
-            summarise=summarise, commands=setup.commander)
-    finally:
-        fan.finish()
-        if log is not None:
-            log.close()
+        csv = [CsvSink(out / "telemetry.csv")] if out is not None else []
+        last = [SummarySink(out / "summary.json")] if out is not None else []
+        fan = SinkSet(csv + list(sinks or []) + last)
+        result = None
+        try:
+            result = run(setup.plant, setup.policy, setup.reference, setup.recorder,
+                         steps=setup.steps, sinks=fan, meta=setup.meta, monitor=setup.monitor,
+                         every=setup.every, summarise=summarise, commands=setup.commander)
+        finally:
+            with signals.deferred():
+                if log is not None:
+                    log.close()
+                fan.finish()  # summary.json's sink is the last one
+    errors = ([result.reason] if result is not None and result.cause == "write" else []) \
+        + [str(e) for e in fan.file_errors]
+    if errors:
+        raise FileError("; ".join(dict.fromkeys(errors)))
     return summary
+
+
+#: The files a run writes into its folder besides the figures and Rerun recordings.
+RUN_FILES = ("telemetry.csv", "summary.json", "commands.csv")
+
+
+def clear_run(out: Path) -> None:
+    """Remove what an earlier run left in the run folder ``out``: its RUN_FILES, its figures
+    (FIGURES), any .rrd recording and the temporary files of a write cut short.  Nothing
+    else in the folder is touched."""
+    try:
+        if not out.is_dir():
+            out.mkdir(parents=True, exist_ok=True)
+            return
+        names = {*RUN_FILES, *FIGURES, *(f".{n}.tmp" for n in RUN_FILES)}
+        for path in out.iterdir():
+            if path.is_dir() and path.name.startswith(FIGURES_TMP):
+                shutil.rmtree(path, ignore_errors=True)
+            elif path.name in names or (path.suffix == ".rrd" and path.is_file()):
+                path.unlink(missing_ok=True)
+    except OSError as exc:
+        raise FileError(f"cannot clear the run folder {out} of an earlier run's files "
+                        f"({exc.strerror or exc})") from exc
+
+
+class _CommandFile(CommandLog):
+    """commands.csv, whose write errors end the flight as telemetry.csv's do: the row that
+    failed is cut (the file keeps whole rows) and the error is a FileError."""
+
+    def __init__(self, path: Path):
+        try:
+            super().__init__(path)
+        except OSError as exc:
+            raise FileError(f"cannot write {path} ({exc.strerror or exc})") from exc
+        self.count = 0
+        self._failed = False
+
+    def write(self, k, c) -> None:
+        if self._failed:
+            return
+        size = os.stat(self.path).st_size  # every row before is flushed: the whole rows
+        try:
+            super().write(k, c)
+        except OSError as exc:
+            self._failed = True
+            self.close()
+            try:
+                os.truncate(self.path, size)
+            except OSError:
+                pass
+            raise FileError(f"cannot write {self.path} ({exc.strerror or exc}): it keeps "
+                            f"{self.count} commands") from exc
+        self.count += 1
+
+    def close(self) -> None:
+        try:
+            super().close()
+        except OSError:  # the rows that could be written are; the error was raised already
+            pass
 
 
 def flight_summary(setup: FlightSetup, result: Result) -> dict:

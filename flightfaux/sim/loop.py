@@ -22,20 +22,24 @@ then taken again) or raises on as RiccatiError.
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
 from flightfaux.control.policy import POLICY_STATUS, Observation
-from flightfaux.jit import compose, entry
+from flightfaux.jit import SOURCE_HASH, compose, entry
 from flightfaux.plants.base import OK, POINTS_LEFT, Plant
 from flightfaux.riccati import RiccatiError
 from flightfaux.sim import signals
 from flightfaux.sim.parts import structure
-from flightfaux.sim.sink import SinkSet
+from flightfaux.sim.sink import FileError, SinkSet
+
+log = logging.getLogger(__name__)
 
 BLOCK_STEPS = 600  # steps between hand-overs to the sinks (5 s of flight at 120 Hz)
 LIVE_BLOCK_STEPS = 12  # with a live command source: commands are taken every 0.1 s of flight
@@ -105,7 +109,18 @@ def compiled_step(plant: Plant, policy, reference, recorder):
     fn = compose(step, compiled=True, OBSERVE=observe, CHECK=check, REFER=refer, DECIDE=decide,
                  APPLY=apply, RECORD=record)
     parts = structure(Parts(plant_state, reference_state, policy_state, recorder_state))
+    if not cached(fn):
+        log.warning("flightfaux: compiling the kernels of this run's step: the first run of "
+                    "each controller on this machine takes about a minute longer")
     return entry(fn, 0, 0.0, parts), parts
+
+
+def cached(fn) -> bool:
+    """Whether numba's cache holds the compiled step ``fn`` (a composition of :func:`step`)
+    for these sources: its index file, which numba writes once it has compiled it."""
+    py = getattr(fn, "py_func", fn)
+    folder = Path(py.__code__.co_filename).parent / "__pycache__" / f"numba-{SOURCE_HASH}"
+    return any(folder.glob(f"{Path(py.__code__.co_filename).stem}.{py.__qualname__}-*.nbi"))
 
 
 @dataclass
@@ -113,8 +128,9 @@ class Result:
     """How a run ended: if it stopped early, at which step and why; its wall time.
 
     ``cause`` is "plant" (a status of the plant's: crash, departure, divergence),
-    "riccati" (a RiccatiError) or "signal" (Ctrl-C, SIGTERM, SIGHUP); ``reason`` is the
-    plant's, the solver's or the signal's own words.
+    "riccati" (a RiccatiError), "signal" (Ctrl-C, SIGTERM, SIGHUP) or "write" (a file of
+    the run could not be written: :class:`~flightfaux.sim.sink.FileError`); ``reason`` is
+    the plant's, the solver's, the signal's or the file's own words.
     """
 
     stopped_at: int | None = None
@@ -153,7 +169,6 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
     if compiled and fused is None:
         raise ValueError("compiled=True, but a part has no compiled form")
     fn, parts = fused if fused is not None else (PLAIN, Parts(plant, reference, policy, recorder))
-    sinks.open(meta or {})
     result = Result()
     wall0 = time.perf_counter()
     k = 0
@@ -164,8 +179,12 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
         if cause != "plant":
             plant.stop(recorder.count, reason)
 
-    try:
-        with signals.as_exceptions():
+    # The handlers stay in place to the end: a signal while the run writes its end waits
+    # for the files to be whole (and is raised then as Stopped), it never kills the
+    # process between two files.
+    with signals.as_exceptions():
+        try:
+            sinks.open(meta or {})
             block = LIVE_BLOCK_STEPS if getattr(commands, "live", False) else BLOCK_STEPS
             while k < steps:
                 end = min(steps, k + block)
@@ -186,24 +205,37 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
                     break
                 with signals.deferred():  # a signal waits until every sink has the block
                     _hand_over(recorder, monitor, sinks, every)
-    except RiccatiError as exc:
-        if batch_raises:
-            raise
-        stop("riccati", str(exc))
-    except signals.Stopped as exc:
-        stop("signal", exc.reason)
-    except SystemError as exc:
-        if not signals.interrupt_in(exc):
-            raise
-        stop("signal", "interrupted")
-    finally:
-        with signals.deferred():
-            _hand_over(recorder, monitor, sinks, every)
-            result.wall_s = time.perf_counter() - wall0
-            for event in (monitor.end(result) if monitor is not None else ()):
-                sinks.event(*event)
-            sinks.close(summarise(result) if summarise is not None else {})
+        except RiccatiError as exc:
+            if batch_raises:
+                raise
+            stop("riccati", str(exc))
+        except FileError as exc:  # a file of the run cannot be written: nothing to fly for
+            stop("write", str(exc))
+        except signals.Stopped as exc:
+            stop("signal", exc.reason)
+        except SystemError as exc:
+            if not signals.interrupt_in(exc):
+                raise
+            stop("signal", "interrupted")
+        finally:
+            with signals.deferred():
+                try:
+                    _hand_over(recorder, monitor, sinks, every)
+                except FileError as exc:  # the rows after the last hand-over; the file holds
+                    if result.cause is None:  # those before
+                        stop("write", str(exc))
+                result.wall_s = time.perf_counter() - wall0
+                for event in (monitor.end(result) if monitor is not None else ()):
+                    _event(sinks, event)
+                sinks.close(summarise(result) if summarise is not None else {})
     return result
+
+
+def _event(sinks: SinkSet, event) -> None:
+    try:
+        sinks.event(*event)
+    except FileError:  # kept in sinks.file_errors; the end goes on to every other sink
+        pass
 
 
 def _hand_over(recorder, monitor, sinks: SinkSet, every: int) -> None:

@@ -5,6 +5,10 @@ KeyboardInterrupt raised there by other code becomes Stopped too); inside :func:
 where a run writes what it flew, a signal is remembered and raised once the block is
 done, so that a second Ctrl-C cannot tear the files.  Only the main thread may set
 signal handlers; elsewhere (a Dask worker's thread) both are no-ops.
+
+:func:`received` counts the signals either has taken in this process, so that code that
+runs a task which may end early on a signal (a sweep's point) can tell a task stopped
+from a task that failed or finished.
 """
 
 from __future__ import annotations
@@ -35,6 +39,25 @@ def _reason(signum: int) -> str:
     return "interrupted" if signum == signal.SIGINT else f"terminated by {SIGNALS[signum]}"
 
 
+_received: list[str] = []  # the reason of every signal taken here, in order
+
+
+def received() -> int:
+    """How many signals :func:`as_exceptions` and :func:`deferred` have taken in this process."""
+    return len(_received)
+
+
+def last_reason() -> str | None:
+    """The words of the last signal taken ("interrupted", "terminated by SIGTERM"), if any."""
+    return _received[-1] if _received else None
+
+
+def _take(signum: int) -> str:
+    reason = _reason(signum)
+    _received.append(reason)
+    return reason
+
+
 def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
@@ -47,12 +70,13 @@ def as_exceptions():
         return
 
     def stop(signum, frame):
-        raise Stopped(_reason(signum))
+        raise Stopped(_take(signum))
 
     previous = {s: signal.signal(s, stop) for s in (signal.SIGINT, *SIGNALS)}
     try:
         yield
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # raised by code that installed Python's own SIGINT handler
+        _received.append("interrupted")
         raise Stopped("interrupted") from None
     finally:
         for s, handler in previous.items():
@@ -65,8 +89,8 @@ def deferred():
     if not _main_thread():
         yield
         return
-    caught: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: caught.append(signum))
+    caught: list[str] = []
+    previous = {s: signal.signal(s, lambda signum, frame: caught.append(_take(signum)))
                 for s in (signal.SIGINT, *SIGNALS)}
     try:
         yield
@@ -74,7 +98,7 @@ def deferred():
         for s, handler in previous.items():
             signal.signal(s, handler)
     if caught:
-        raise Stopped(_reason(caught[0]))
+        raise Stopped(caught[0])
 
 
 def interrupt_in(exc: BaseException | None) -> bool:

@@ -3,18 +3,27 @@ closes, draws the PNGs of :func:`~flightfaux.telemetry.flight_figures.write_flig
 (the thesis's Figs. 7.3-7.19) into the run folder.
 
 So a flight draws its figures from what it flew, without reading telemetry.csv back;
-a flight that ended early is drawn up to where it ended.
+a flight that ended early is drawn up to where it ended.  The figures are drawn into
+a temporary folder inside the run folder and each is then renamed into place, so a
+failure (a full disk) leaves no torn PNG: the figures drawn before it, whole, or none.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
 
 from flightfaux.sim.sink import Sink
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
-from flightfaux.telemetry.flight_figures import write_flight_figures
+
+#: Every figure a flight draws (write_flight_figures's files): what a new run in the same
+#: folder removes first (flightfaux.apps.flight.clear_run).
+FIGURES = ("xy_track.png", "altitude.png", "euler_angles.png", "alpha_beta.png",
+           "velocities.png", "rates.png", "surfaces_thrust.png", "wind.png")
+FIGURES_TMP = ".figures.tmp"  # the temporary folder's name (and prefix) in the run folder
 
 
 class FiguresSink(Sink):
@@ -41,9 +50,20 @@ class FiguresSink(Sink):
         self._rows.append(np.asarray(rows, dtype=float).reshape(-1, len(self.columns))[:, self._take])
 
     def close(self, summary: dict) -> None:
+        from flightfaux.telemetry.flight_figures import write_flight_figures  # matplotlib
+
         rows, self._rows = self._rows, []
         if not any(len(block) for block in rows):
             return  # a run that failed at once: nothing to draw
         self.out_dir.mkdir(parents=True, exist_ok=True)
         paths = [leg.get("path") for leg in summary.get("legs", ())]
-        self.files = write_flight_figures(np.concatenate(rows), self.out_dir, self._title, paths)
+        tmp = self.out_dir / f"{FIGURES_TMP}-{os.getpid()}"
+        self.files = []
+        try:
+            tmp.mkdir(exist_ok=True)
+            files = write_flight_figures(np.concatenate(rows), tmp, self._title, paths)
+            for name in files:
+                os.replace(tmp / name, self.out_dir / name)
+                self.files.append(name)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
