@@ -27,13 +27,28 @@ on the "step" sequence timeline for a discrete run and on "sim_time" otherwise. 
 blueprint, sent at finish(), puts the runs of each state, input and z in one plot.
 
 Each sink has its own ``rr.RecordingStream``, so sinks in one process never mix.
+
+Every wait on the peer has a deadline: a viewer URL is tried for VIEWER_TIMEOUT_S
+before the recording starts; Rerun's calls are then made by a thread of the sink's own
+(:class:`_Calls`), so a viewer that accepts and never answers, or one that is
+suspended, blocks none of the run: once a call has waited CALL_TIMEOUT_S, or the end of
+the recording (finish()) FINISH_TIMEOUT_S, the viewer is dropped with one line and the
+run ends as it would have; a signal while finish() waits drops it at once.  ``spawn`` looks for the viewer next to the Python running flightfaux first (a
+virtual environment that is not activated), then on PATH; with no display to open it
+on it fails at once, in one line, and the run goes on without it.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import os
+import queue
+import shutil
 import socket
+import sys
+import threading
+import time
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -42,6 +57,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
+from flightfaux.sim import signals
 from flightfaux.sim.sink import Sink
 from flightfaux.telemetry import trajectory_runs
 
@@ -51,6 +67,8 @@ APP_ID = "flightfaux"
 FLUSH_EVERY_S = 10.0
 VIEWER_TIMEOUT_S = 1.0   # to reach a viewer's port before connecting (Rerun itself waits 5 s)
 FINISH_TIMEOUT_S = 10.0  # for the last data to reach the file or viewer at finish()
+CALL_TIMEOUT_S = 10.0    # the longest one call on a recording may take: then its peer is dropped
+SPAWN_PORT = 9876        # where a spawned viewer listens (Rerun's default)
 TIMELINE = "sim_time"
 DEG = 180.0 / math.pi
 POSE_COLUMNS = ("north_m", "east_m", "h_m", "phi_rad", "theta_rad", "psi_rad")  # what the 3D view needs
@@ -112,18 +130,144 @@ def _check_viewer(url: str) -> None:
                               "or record to a .rrd file") from None
 
 
-def _start(target: str, blueprint: rrb.Blueprint, name: str) -> rr.RecordingStream:
+def viewer_executable() -> str | None:
+    """The Rerun viewer beside this Python (a venv's bin/ or Scripts/), else on PATH, else None."""
+    here = Path(sys.executable).parent
+    for name in ("rerun", "rerun.exe"):
+        if (here / name).is_file() and os.access(here / name, os.X_OK):
+            return str(here / name)
+    return shutil.which("rerun")
+
+
+def _has_display() -> bool:
+    """Whether a viewer window can open: always on macOS and Windows; elsewhere an X11 or
+    Wayland display must be named (the viewer exits at once without one)."""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return any(os.environ.get(v) for v in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"))
+
+
+def _spawn(blueprint) -> str:
+    """Start a viewer (no connection yet); its URL.  One line when there is none to start."""
+    if not _has_display():
+        raise ConnectionError("no display to open the Rerun viewer on (DISPLAY and "
+                              "WAYLAND_DISPLAY are unset); record to a .rrd file instead")
+    viewer = viewer_executable()
+    if viewer is None:
+        raise ConnectionError("no Rerun viewer found (no rerun beside "
+                              f"{sys.executable} nor on PATH); pip install rerun-sdk, or "
+                              "record to a .rrd file")
+    try:
+        rr.spawn(port=SPAWN_PORT, connect=False, executable_path=viewer)
+    except Exception as exc:  # noqa: BLE001 - Rerun's own words run to several lines
+        raise ConnectionError(f"cannot start the Rerun viewer {viewer} "
+                              f"({' '.join(str(exc).split())[:200]})") from None
+    return f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy"
+
+
+class _Calls:
+    """The calls on one recording, made in order by a thread of their own.
+
+    A viewer that accepts and never answers, or one that is suspended, blocks Rerun's
+    calls (connecting, flushing, disconnecting) in native code for as long as it lives,
+    where no signal reaches Python.  Made here, such a call blocks only this thread: once
+    one has run CALL_TIMEOUT_S the peer is dropped with one line, and nothing more is
+    sent to it.  ``error`` keeps the first exception a call raised.
+    """
+
+    def __init__(self, target: str):
+        self.target = target
+        self.dropped = False
+        self.error: str | None = None
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._since: float | None = None  # when the call being made began
+        self._thread = threading.Thread(target=self._serve, name=f"rerun {target}", daemon=True)
+        self._thread.start()
+
+    def __call__(self, fn, *args, **kwargs) -> None:
+        if self._stuck():
+            return
+        self._queue.put((fn, args, kwargs))
+
+    def drain(self, timeout_s: float) -> bool:
+        """Wait for every call made so far, at most ``timeout_s`` (less if a signal comes)."""
+        if self._stuck():
+            return False
+        done = threading.Event()
+        self._queue.put((done.set, (), {}))
+        deadline, signalled = time.monotonic() + timeout_s, signals.received()
+        while not done.wait(0.05):
+            if self._stuck(deadline) or signals.received() != signalled:
+                self._drop("stopped waiting for it (a signal)"
+                           if signals.received() != signalled else None)
+                return False
+        return True
+
+    def stop(self) -> None:
+        self._queue.put(None)
+
+    def _stuck(self, deadline: float | None = None) -> bool:
+        if self.dropped:
+            return True
+        since, now = self._since, time.monotonic()
+        if (since is not None and now - since > CALL_TIMEOUT_S) or \
+                (deadline is not None and now > deadline):
+            self._drop(None)
+            return True
+        return False
+
+    def _drop(self, why: str | None) -> None:
+        if self.dropped:
+            return
+        self.dropped = True
+        log.warning("Rerun: %s %s; dropped it (the run goes on; what it has not taken is lost "
+                    "there)", self.target, why or f"has not answered for {CALL_TIMEOUT_S:g} s")
+        # Rerun's exit handler would wait for that peer again, for ever: this process ends
+        # without it (every other recording is completed by its own finish()).
+        rr.unregister_shutdown()
+
+    def _serve(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            fn, args, kwargs = item
+            self._since = time.monotonic()
+            try:
+                fn(*args, **kwargs)
+            except Exception as exc:  # noqa: BLE001 - reported once, at finish()
+                self.error = self.error or " ".join(str(exc).split())
+            finally:
+                self._since = None
+
+
+class _Recording:
+    """A RecordingStream whose every method call goes through :class:`_Calls` (Rerun's time
+    of a log call is the calling thread's: all of them are made in the one thread)."""
+
+    def __init__(self, rec: rr.RecordingStream, calls: _Calls):
+        self._rec, self.calls = rec, calls
+
+    def __getattr__(self, name):
+        method = getattr(self._rec, name)
+        return lambda *args, **kwargs: self.calls(method, *args, **kwargs)
+
+
+def _start(target: str, blueprint: rrb.Blueprint, name: str) -> _Recording:
+    """The recording of ``target``; what can be checked at once (no viewer there, a path that
+    cannot be written) raises here, the rest goes through the recording's own thread."""
     rec = rr.RecordingStream(APP_ID)
+    calls = _Calls(target)
     if target == "spawn":
-        rec.spawn(default_blueprint=blueprint)
+        calls(rec.connect_grpc, _spawn(blueprint), default_blueprint=blueprint)
     elif target.startswith(URL_SCHEMES):
         _check_viewer(target)
-        rec.connect_grpc(target, default_blueprint=blueprint)
+        calls(rec.connect_grpc, target, default_blueprint=blueprint)
     else:
         Path(target).parent.mkdir(parents=True, exist_ok=True)
         rec.save(target, default_blueprint=blueprint)
-    rec.send_recording_name(name)
-    return rec
+    calls(rec.send_recording_name, name)
+    return _Recording(rec, calls)
 
 
 def _duration(t_s):
@@ -131,12 +275,15 @@ def _duration(t_s):
     return np.round(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64).astype("timedelta64[ns]")
 
 
-def _finish(rec: rr.RecordingStream) -> None:
-    try:
-        rec.flush(timeout_sec=FINISH_TIMEOUT_S)
-    except RuntimeError as exc:  # a viewer that went away; the flight itself is over and fine
-        log.warning("Rerun: the end of the recording was lost (%s)", exc)
-    rec.disconnect()  # completes the .rrd (its footer) or the viewer stream
+def _finish(rec: _Recording, target: str) -> None:
+    """Complete the recording (the .rrd's footer, or the end of the viewer stream) within
+    FINISH_TIMEOUT_S; a peer that takes no more is dropped with one line."""
+    rec.flush(timeout_sec=FINISH_TIMEOUT_S)
+    rec.disconnect()
+    calls = rec.calls
+    if calls.drain(FINISH_TIMEOUT_S) and calls.error is not None:
+        log.warning("Rerun: the end of the recording did not reach %s (%s)", target, calls.error)
+    calls.stop()
 
 
 def quaternion_xyzw(phi, theta, psi) -> np.ndarray:
@@ -190,7 +337,7 @@ class RerunSink(Sink):
 
     def __init__(self, target: str):
         self.target = validate_target(target)
-        self._rec: rr.RecordingStream | None = None
+        self._rec: _Recording | None = None
         self._run: _FlightRun | _TrajectoryRun | None = None
         self._runs = 0
         self._plots: dict[str, list[str]] = {}  # trajectory runs: plot title -> entity paths
@@ -226,8 +373,8 @@ class RerunSink(Sink):
             return
         if self._plots:
             self._rec.send_blueprint(trajectory_blueprint(self._plots))
-        _finish(self._rec)
-        self._rec = None
+        rec, self._rec = self._rec, None
+        _finish(rec, self.target)
 
 
 class _FlightRun:
