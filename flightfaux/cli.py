@@ -119,6 +119,10 @@ def _replay(args) -> int:
         n = replay(args.run_dir, sinks=sinks)
     except ValueError as exc:
         raise UsageError(f"flightfaux replay: {exc}") from None
+    if n.stopped is not None:  # a signal: the sinks have the rows sent, and their end
+        print(f"replay ended early ({n.stopped}): sent {n} of {n.total} telemetry rows from "
+              f"{args.run_dir}")
+        return 1
     print(f"replayed {n} telemetry rows from {args.run_dir}")
     return 0
 
