@@ -10,6 +10,7 @@ shortened to keep the file fast; a horizon is chosen where the grid has both out
 
 import argparse
 import csv
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -47,6 +48,11 @@ def scheduler():
 
 def _csv(path):
     return path.read_text()
+
+
+def _same_inputs(made: Path, part: Path) -> None:
+    """The record of what the rows of ``made`` were made from, beside rows taken from them."""
+    (part / sweeps.INPUTS_NAME).write_text((made / sweeps.INPUTS_NAME).read_text())
 
 
 def test_vdp_sweep_matches_domain_of_attraction(tmp_path):
@@ -161,6 +167,7 @@ def test_resume_after_losing_rows_reproduces_the_file(tmp_path):
     lines = _csv(full["csv"]).splitlines(keepends=True)
     # Three rows lost, and the row being written when the run stopped torn in half.
     (part / sweeps.CSV_NAME).write_text("".join(lines[:-4]) + lines[-4][: len(lines[-4]) // 2])
+    _same_inputs(full["csv"].parent, part)
     resumed = sweeps.run_sweep("6.10", grid=3, steps=50, workers=2, out_dir=part)
     assert (resumed["computed"], resumed["skipped"]) == (4, 5)
     assert _csv(resumed["csv"]) == _csv(full["csv"])
@@ -175,6 +182,7 @@ def test_resume_from_rows_out_of_order_writes_grid_order(tmp_path):
     part = tmp_path / "part"
     part.mkdir()
     (part / sweeps.CSV_NAME).write_text(header + rows[2] + rows[0])  # as finished, not grid order
+    _same_inputs(full["csv"].parent, part)
     resumed = sweeps.run_sweep("6.10", grid=2, steps=20, workers=1, out_dir=part)
     assert resumed["computed"] == 2
     assert _csv(resumed["csv"]) == _csv(full["csv"])

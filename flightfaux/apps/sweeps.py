@@ -21,6 +21,15 @@ is the same to the bit in any chunk.  Rows reach DIR/sweep.csv as points (or chu
 finish, one flushed line each, so an interrupted sweep loses only the points in
 flight; a rerun into the same DIR skips the points already there (matched on the
 inputs, which include the horizon) and in the end rewrites the file in grid order.
+A rerun resumes only rows made from the same inputs: DIR/sweep.inputs.json records the
+sweep, its columns, the code (a hash of flightfaux's sources) and each scenario file's
+content; when they differ, or the record is missing, the rerun is refused unless
+``--restart`` (``restart=True``) starts afresh.
+
+Ctrl-C, SIGTERM and SIGHUP end a sweep as they end a flight: the worker processes are
+stopped with it (and die with it on Linux, should it be killed), the points finished
+so far stay in sweep.csv (rewritten in grid order), and summary.json says
+``completed: false`` with the signal; a rerun resumes.
 A task that raises is a row with converged = false and the exception as its
 failure; a batched task that raises is rerun point by point, so that only the
 points that fail do.
@@ -29,13 +38,18 @@ points that fail do.
 from __future__ import annotations
 
 import csv
+import ctypes
+import hashlib
 import io
 import json
 import math
 import os
 import re
+import signal
+import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,16 +57,21 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from flightfaux import scenarios
+from flightfaux import jit, scenarios
 from flightfaux.apps import robustness
 from flightfaux.apps.examples import ch5, ch6_stabilisation
 from flightfaux.apps.examples import ch6_tracking as ch6
 from flightfaux.apps.examples.registry import regulation_variant, tracking_variant, variant
 from flightfaux.models import rtac, van_der_pol
 from flightfaux.scenarios.schema import CONTROLLERS
+from flightfaux.sim import signals
 from flightfaux.telemetry import plots
+from flightfaux.sim.sink import FileError
+from flightfaux.telemetry.files import write_atomic
 
 CSV_NAME, FIGURE_NAME, SUMMARY_NAME = "sweep.csv", "sweep.png", "summary.json"
+INPUTS_NAME = "sweep.inputs.json"  # what the rows of sweep.csv were made from
+WORKER_STOP_S = 5.0  # a stopped sweep's workers get this long to end on SIGTERM, then SIGKILL
 EXECUTORS = ("local", "dask")
 PERCENTILES = (5, 50, 95)
 MAX_FAILURES = 5  # distinct failure texts in the summary, in grid order
@@ -192,22 +211,36 @@ def flight_point(p: dict) -> dict:
 
 
 def run_point(task: Callable[[dict], dict], point: dict) -> dict:
-    """``task(point)``, or a failed row naming the exception: a point is never dropped."""
+    """``task(point)``, or a failed row naming the exception: a point is never dropped.
+
+    A task that a signal ended early (a flight's loop takes the signal and ends the
+    flight) is no result of the point's: it raises Stopped instead of making a row, so a
+    rerun runs the point again."""
+    before = signals.received()
     try:
         out = task(point)
     except Exception as exc:  # noqa: BLE001 - any failure of one point is that point's result
         out = {"converged": False, "failure": f"{type(exc).__name__}: {exc}"}
+    _raise_if_signalled(before)
     return {**point, **out}
+
+
+def _raise_if_signalled(before: int) -> None:
+    if signals.received() != before:
+        raise signals.Stopped(signals.last_reason() or "interrupted")
 
 
 def run_chunk(batch: Callable[[list[dict]], list[dict]], task: Callable[[dict], dict],
               points: list[dict]) -> list[dict]:
     """The rows of ``points`` from ``batch(points)``; if that raises, ``run_point`` of each point,
     so that a failing point is a failed row of its own and the rest of its chunk is kept."""
+    before = signals.received()
     try:
         outs = batch(points)
     except Exception:  # noqa: BLE001 - which point failed is found by running them one by one
+        _raise_if_signalled(before)
         return [run_point(task, p) for p in points]
+    _raise_if_signalled(before)
     return [{**p, **out} for p, out in zip(points, outs, strict=True)]
 
 
@@ -420,6 +453,44 @@ def _read_done(path: Path, sweep: Sweep, keys: set) -> dict[tuple, list[str]]:
     return done
 
 
+def inputs_record(sweep: Sweep) -> dict:
+    """What a sweep's rows are made from besides each point's inputs (which the rows carry):
+    the sweep, its columns, the code (:data:`flightfaux.jit.SOURCE_HASH`, a hash of every
+    source of the package) and the content of each scenario file its points fly."""
+    names = sorted({str(p["scenario"]) for p in sweep.points if "scenario" in p})
+    return {"sweep": sweep.id, "columns": list(sweep.columns), "code": jit.SOURCE_HASH,
+            "scenarios": {name: hashlib.sha256(scenarios.resolve(name).read_bytes()).hexdigest()
+                          for name in names}}
+
+
+def _check_inputs(out: Path, record: dict) -> None:
+    """Refuse to resume rows made from other inputs than ``record`` (ValueError, one line)."""
+    path = out / INPUTS_NAME
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        old = None
+    if old == record:
+        return
+    if not isinstance(old, dict):
+        why = f"has no record of the inputs its rows were made from ({INPUTS_NAME})"
+    else:
+        changed = [Path(n).name for n, h in record["scenarios"].items()
+                   if old.get("scenarios", {}).get(n) != h]
+        why = "was made from other inputs: " + ", ".join(
+            ([f"the scenario file {', '.join(changed)} changed since"] if changed else [])
+            + (["the code changed since"] if old.get("code") != record["code"] else [])
+            or ["another sweep"])
+    raise ValueError(f"{out / CSV_NAME} {why}; rerun with --restart to start afresh, or use "
+                     "another --out")
+
+
+def _outputs(out: Path, sweep: Sweep) -> list[Path]:
+    """The files a run of ``sweep`` writes into ``out`` at its end."""
+    return [out / SUMMARY_NAME, out / FIGURE_NAME,
+            *([out / robustness.SUMMARY_CSV] if sweep.report is not None else [])]
+
+
 # ---- executors --------------------------------------------------------------------
 
 def check_scheduler(address: str) -> str:
@@ -451,38 +522,98 @@ def chunks(points: list[dict], workers: int, size: int | None = None) -> list[li
     return [points[i:i + size] for i in range(0, len(points), size)]
 
 
+def _worker_start() -> None:
+    """A local worker process: Ctrl-C (which a terminal sends the whole process group) is
+    the parent's to handle, which stops the workers; on Linux the worker is killed if the
+    parent dies (a SIGKILL leaves no one to stop it otherwise)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in signals.SIGNALS:
+        signal.signal(s, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+        if os.getppid() == 1:  # the parent died before prctl: no one will read our rows
+            os._exit(1)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """End a pool's work now: nothing more starts, the workers are terminated (then killed)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(WORKER_STOP_S)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
+
+
 def _finished(sweep: Sweep, points: list[dict], executor: str, workers: int,
               scheduler: str | None, timeout_s: float, chunk_points: int | None) -> Iterator[dict]:
-    """The row of each point as it (or its chunk, for a batched sweep) finishes."""
+    """The row of each point as it (or its chunk, for a batched sweep) finishes.  Left before
+    the last (a signal, an error), it stops the workers: local processes are terminated, a
+    Dask cluster of its own is closed, and on a cluster given by ``scheduler`` the jobs not
+    yet done are cancelled."""
     if sweep.batch is None:
         jobs = [(run_point, sweep.task, p) for p in points]
     else:
         jobs = [(run_chunk, sweep.batch, sweep.task, c)
                 for c in chunks(points, workers, chunk_points)]
+    left = [True]  # until the last row is out: then the workers may end as usual
+
+    def unless_done(stop, *args):
+        if left[0]:
+            stop(*args)
+
     with ExitStack() as stack:
         if executor == "local":
-            pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers))
+            pool = stack.enter_context(ProcessPoolExecutor(max_workers=workers,
+                                                           initializer=_worker_start))
+            # runs before the pool's own exit, which would wait for every job to finish
+            stack.callback(unless_done, _stop_pool, pool)
             futures = as_completed([pool.submit(*job) for job in jobs])
         else:
             from distributed import as_completed as dask_completed
 
             client = _dask_client(stack, workers, scheduler, timeout_s)
             # pure=False: each job is computed even if two happen to hash alike.
-            futures = dask_completed([client.submit(*job, pure=False) for job in jobs])
+            submitted = [client.submit(*job, pure=False) for job in jobs]
+            stack.callback(unless_done, _cancel, client, submitted)
+            futures = dask_completed(submitted)
         for f in futures:
             out = f.result()
             yield from (out if sweep.batch is not None else [out])
+        left[0] = False
+
+
+def _cancel(client, futures) -> None:
+    """The Dask jobs not done yet are cancelled (a local cluster is then closed by its own exit)."""
+    pending = [f for f in futures if not f.done()]
+    if pending:
+        try:
+            client.cancel(pending, force=True)
+        except Exception:  # noqa: BLE001 - a scheduler gone already has nothing left to run
+            pass
 
 
 def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: int | None = None,
         scheduler: str | None = None, scheduler_timeout_s: float = SCHEDULER_TIMEOUT_S,
         on_row: Callable[[dict, int, int], None] | None = None,
-        chunk_points: int | None = None) -> dict:
+        chunk_points: int | None = None, restart: bool = False) -> dict:
     """Run the points of ``sweep`` not yet in out_dir/sweep.csv; write the CSV, figure and summary.
 
     Returns {"rows" (grid order, parsed from the CSV), "computed", "skipped", "summary",
-    "csv", "figure"}.  ``on_row(row, done, total)`` is called as each point finishes.
-    ``chunk_points`` sets the points per batch of a batched sweep (default: see :func:`chunks`).
+    "csv", "figure", "stopped", "points" (of the sweep)}.  ``on_row(row, done, total)`` is
+    called as each point finishes.  ``chunk_points`` sets the points per batch of a batched
+    sweep (default: see :func:`chunks`).  Rows already in the CSV are reused only if they were made from the
+    same inputs (:func:`inputs_record`); otherwise ValueError, unless ``restart`` (start
+    afresh).  A signal ends the sweep early: ``stopped`` says which, the summary says
+    ``completed: false``, the CSV holds the points done, in grid order, and no figure
+    is drawn (a rerun resumes).
     """
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
@@ -500,39 +631,70 @@ def run(sweep: Sweep, out_dir: Path | str, *, executor: str = "local", workers: 
     path = out / CSV_NAME
     k = len(sweep.inputs)
     keys = [tuple(_cell(p[c]) for c in sweep.inputs) for p in sweep.points]
+    record = inputs_record(sweep)
+    if restart:
+        path.unlink(missing_ok=True)
     done = _read_done(path, sweep, set(keys))
+    if done:  # rows to reuse: only if made from the same inputs
+        _check_inputs(out, record)
     todo = [p for p, key in zip(sweep.points, keys, strict=True) if key not in done]
     skipped = len(sweep.points) - len(todo)
+    for stale in _outputs(out, sweep):  # an earlier run's: this one writes its own at its end
+        stale.unlink(missing_ok=True)
+    write_atomic(out / INPUTS_NAME, json.dumps(record, indent=2) + "\n")
 
-    # Rewrite what was kept (dropping a torn line), then append as points finish.
-    with path.open("w", newline="") as f:
-        f.write(_line(list(sweep.columns)) + "".join(_line(c) for c in done.values()))
-    if todo:
-        with path.open("a", newline="") as f:
-            for n_done, row in enumerate(_finished(sweep, todo, executor, workers, scheduler,
-                                                   scheduler_timeout_s, chunk_points), 1):
-                cells = [_cell(row.get(c)) for c in sweep.columns]
-                done[tuple(cells[:k])] = cells
-                f.write(_line(cells))
-                f.flush()
-                if on_row is not None:
-                    on_row(row, skipped + n_done, len(sweep.points))
+    stopped, completed = None, False
+    with signals.as_exceptions():
+        try:
+            # Rewrite what was kept (dropping a torn line), then append as points finish.
+            write_atomic(path, _line(list(sweep.columns)) + "".join(_line(c) for c in done.values()))
+            if todo:
+                with path.open("a", newline="") as f:
+                    for n_done, row in enumerate(_finished(sweep, todo, executor, workers, scheduler,
+                                                           scheduler_timeout_s, chunk_points), 1):
+                        cells = [_cell(row.get(c)) for c in sweep.columns]
+                        with signals.deferred():  # a row is written whole
+                            _append(f, path, _line(cells), len(done))
+                            done[tuple(cells[:k])] = cells
+                        if on_row is not None:
+                            on_row(row, skipped + n_done, len(sweep.points))
+            completed = True
+        except signals.Stopped as exc:
+            stopped = exc.reason
+        except BrokenProcessPool:  # a worker killed from outside, or out of memory
+            stopped = "a worker process ended unexpectedly"
+        finally:
+            with signals.deferred():
+                # The rows done, in grid order; on an error (raised on from here) nothing more.
+                ordered = [done[key] for key in keys if key in done]
+                write_atomic(path, _line(list(sweep.columns)) + "".join(_line(c) for c in ordered))
+                rows = [dict(zip(sweep.columns, map(_value, cells), strict=True))
+                        for cells in ordered]
+                if completed or stopped is not None:
+                    summary = {**summarise(sweep, rows), "completed": completed,
+                               "failure": None if completed else
+                               f"{stopped} after {len(rows)} of {len(sweep.points)} points"}
+                    if not completed:  # the counts and statistics are the points done's
+                        summary.update(points=len(sweep.points), points_done=len(rows))
+                    write_atomic(out / SUMMARY_NAME, json.dumps(summary, indent=2) + "\n")
+                if completed:
+                    fig = sweep.figure(rows)
+                    fig.savefig(out / FIGURE_NAME, dpi=120)
+                    plt.close(fig)
+                    if sweep.report is not None:
+                        sweep.report(rows, out)
+    return {"rows": rows, "computed": len(rows) - skipped, "skipped": skipped,
+            "summary": summary, "csv": path, "figure": out / FIGURE_NAME, "stopped": stopped,
+            "points": len(sweep.points)}
 
-    ordered = [done[key] for key in keys]
-    tmp = path.with_suffix(".csv.tmp")
-    tmp.write_text(_line(list(sweep.columns)) + "".join(_line(c) for c in ordered))
-    os.replace(tmp, path)  # the final file appears whole
-    rows = [dict(zip(sweep.columns, map(_value, cells), strict=True)) for cells in ordered]
 
-    summary = summarise(sweep, rows)
-    (out / SUMMARY_NAME).write_text(json.dumps(summary, indent=2) + "\n")
-    fig = sweep.figure(rows)
-    fig.savefig(out / FIGURE_NAME, dpi=120)
-    plt.close(fig)
-    if sweep.report is not None:
-        sweep.report(rows, out)
-    return {"rows": rows, "computed": len(todo), "skipped": skipped, "summary": summary,
-            "csv": path, "figure": out / FIGURE_NAME}
+def _append(f, path: Path, line: str, rows: int) -> None:
+    try:
+        f.write(line)
+        f.flush()
+    except OSError as exc:
+        raise FileError(f"cannot write {path} ({exc.strerror or exc}): it keeps {rows} points' "
+                        "rows, from which a rerun resumes") from exc
 
 
 def summarise(sweep: Sweep, rows: list[dict]) -> dict:
@@ -557,14 +719,15 @@ def run_sweep(sweep_id: str, *, grid: int | None = None, workers: int | None = N
               executor: str = "local", scheduler: str | None = None,
               out_dir: Path | str | None = None, steps: int | None = None,
               duration_s: float | None = None, scenario: str = DEFAULT_SCENARIO,
-              feedback: str = "output", on_row=None, **conditions) -> dict:
+              feedback: str = "output", on_row=None, restart: bool = False,
+              **conditions) -> dict:
     """``flightfaux sweep ID``: :func:`build` then :func:`run` into ``out_dir``
     (default out/sweep-ID).  ``conditions``: the flight sweeps' severities, controllers,
     altitudes_m, airspeeds_mps.  Bad input raises ValueError with one line."""
     sweep = build(sweep_id, grid, steps=steps, duration_s=duration_s, scenario=scenario,
                   feedback=feedback, **conditions)
     return run(sweep, out_dir or f"out/sweep-{sweep_id}", executor=executor, workers=workers,
-               scheduler=scheduler, on_row=on_row)
+               scheduler=scheduler, on_row=on_row, restart=restart)
 
 
 # ---- command line -----------------------------------------------------------------
@@ -585,7 +748,12 @@ def add_sweep_arguments(parser) -> None:
                         help="a running Dask scheduler (tcp://HOST:PORT); without it --executor "
                              "dask starts a local cluster on 127.0.0.1")
     parser.add_argument("--out", metavar="DIR",
-                        help="output folder (default out/sweep-ID); a rerun into it resumes")
+                        help="output folder (default out/sweep-ID); a rerun into it resumes, "
+                             "when its rows were made from the same scenario files and code "
+                             f"(DIR/{INPUTS_NAME}), and is refused otherwise")
+    parser.add_argument("--restart", action="store_true",
+                        help="start afresh: drop the rows already in DIR/sweep.csv (needed when "
+                             "the scenario file or the code changed since they were made)")
     parser.add_argument("--steps", type=int, metavar="N",
                         help="horizon of each run in samples (default: the example's)")
     parser.add_argument("--duration", type=float, metavar="S",
@@ -612,15 +780,25 @@ def command(args) -> int:
     def progress(row, done, total):
         print(f"  [{done}/{total}] {'ok' if row['converged'] is True else 'failed'}", flush=True)
 
-    result = run_sweep(args.id, grid=args.grid, workers=args.workers, executor=args.executor,
-                       scheduler=args.scheduler, out_dir=args.out, steps=args.steps,
-                       duration_s=args.duration, scenario=args.scenario, feedback=args.feedback,
-                       on_row=progress, severities=_list(args.severity, str, "--severity"),
-                       controllers=_list(args.controller, str, "--controller"),
-                       altitudes_m=_list(args.altitude, float, "--altitude"),
-                       airspeeds_mps=_list(args.airspeed, float, "--airspeed"))
+    try:
+        result = run_sweep(args.id, grid=args.grid, workers=args.workers, executor=args.executor,
+                           scheduler=args.scheduler, out_dir=args.out, steps=args.steps,
+                           duration_s=args.duration, scenario=args.scenario,
+                           feedback=args.feedback, on_row=progress,
+                           restart=getattr(args, "restart", False),
+                           severities=_list(args.severity, str, "--severity"),
+                           controllers=_list(args.controller, str, "--controller"),
+                           altitudes_m=_list(args.altitude, float, "--altitude"),
+                           airspeeds_mps=_list(args.airspeed, float, "--airspeed"))
+    except FileError as exc:  # a full disk, say: one line; the rows written are kept
+        print(f"flightfaux sweep: {exc}", file=sys.stderr)
+        return 1
     for line in summary_lines(result):
         print(line)
+    if result["stopped"] is not None:
+        print(f"sweep ended early ({result['stopped']}): {len(result['rows'])} of "
+              f"{result['points']} points are in {result['csv']}; the same command resumes it")
+        return 1
     if args.id == "robustness":
         print(f"success rate a cell (95 % Wilson interval), also in "
               f"{result['csv'].parent / robustness.SUMMARY_CSV}:")
@@ -651,6 +829,10 @@ def summary_lines(result: dict) -> list[str]:
         lines.append(f"  {m:<22} mean {st['mean']:.4g}  p5 {st['p5']:.4g}  p50 {st['p50']:.4g}  "
                      f"p95 {st['p95']:.4g}  (n = {st['n']})")
     lines += [f"  failure: {f}" for f in s["first_failures"]]
-    lines.append(f"wrote {result['csv']}, {result['figure']} and "
-                 f"{result['csv'].parent / SUMMARY_NAME}")
+    if result.get("stopped") is None:
+        lines.append(f"wrote {result['csv']}, {result['figure']} and "
+                     f"{result['csv'].parent / SUMMARY_NAME}")
+    else:
+        lines.append(f"wrote {result['csv']} and {result['csv'].parent / SUMMARY_NAME} "
+                     "(no figure: the sweep did not finish)")
     return lines
