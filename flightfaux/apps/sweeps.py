@@ -346,15 +346,13 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
                      robustness.flight, pts, ("scenario", "duration_s", *robustness.CELL, "seed"),
                      robustness.ERRORS, robustness.figure, report=robustness.write_summary_csv)
     if any(o is not None for o in flight_options):  # one condition: checked as the file's keys
-        level = (severities or [None])[0]
-        pts = robustness.points(
-            name, 1, duration_s,
-            [level or (base.atmosphere.severity if base.atmosphere.kind == "turbulent" else "none")],
-            controllers or [base.controller.kind], altitudes_m, airspeeds_mps)
-        p = {k: v for k, v in pts[0].items() if k != "seed"}
-        if p["severity"] == "none":
+        level = (severities or [None])[0] or (
+            base.atmosphere.severity if base.atmosphere.kind == "turbulent" else "none")
+        if level == "none":
             raise ValueError("monte-carlo flies turbulence seeds: give a severity, not uniform air")
-        pts = tuple({**p, "seed": k} for k in range(1, n + 1))
+        pts = robustness.points(name, n, duration_s, [level],
+                                controllers or [base.controller.kind], altitudes_m, airspeeds_mps)
+        p = pts[0]
         return Sweep("monte-carlo", f"Monte Carlo: {n} flights of {Path(name).stem}, "
                      f"{p['severity']} turbulence, {p['controller'].upper()}", flight_point,
                      pts, ("scenario", "duration_s", *robustness.CELL, "seed"), FLIGHT_METRICS,

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from flightfaux.autopilot import guidance
-from flightfaux.scenarios.legs import MAX_RANGE_M, check_legs, check_radius, leg_table
+from flightfaux.scenarios.legs import MAX_RANGE_M, Orbit, check_legs, check_radius, leg_table
 from flightfaux.scenarios.maneuvers.base import UAV, ScenarioError
 from flightfaux.scenarios.maneuvers.coordinated_turn import STALL_MARGIN
 
@@ -176,15 +176,11 @@ class Commander:
     def apply(self, k: int, command: Command) -> str:
         """Make ``command`` so from step k on; returns what the event says."""
         ref, c = self.reference, command
-        if c.kind == "orbit":
-            row = np.full(guidance.LEG_COLUMNS, np.nan)
-            row[guidance.L_KIND] = guidance.ORBIT
-            row[guidance.L_NORTH], row[guidance.L_EAST] = c.north_m, c.east_m
-            row[guidance.L_RADIUS], row[guidance.L_LAM] = c.radius_m, c.direction
-            row[guidance.L_ALTITUDE] = c.altitude_m
-            row[guidance.L_CLIMB] = 3.0
-            row[guidance.L_DURATION] = row[guidance.L_ANGLE] = math.inf
-            ref.fly(row[None, :])
+        if c.kind == "orbit":  # an orbit leg without end, as a scenario's would be
+            leg = Orbit(center_north_m=c.north_m, center_east_m=c.east_m, radius_m=c.radius_m,
+                        direction="right" if c.direction > 0 else "left",
+                        altitude_m=None if math.isnan(c.altitude_m) else c.altitude_m)
+            ref.fly(leg.row(self.scenario)[None, :])
         elif c.kind == "speed":
             ref.set_targets(airspeed_mps=c.airspeed_mps)
         elif c.kind == "altitude":

@@ -16,7 +16,7 @@ import numpy as np
 from flightfaux.autopilot import guidance
 from flightfaux.geodesy import metres_per_degree
 from flightfaux.scenarios.maneuvers.base import UAV, ScenarioError
-from flightfaux.scenarios.maneuvers.coordinated_turn import STALL_MARGIN
+from flightfaux.scenarios.maneuvers.coordinated_turn import STALL_MARGIN, turn_bank_rad
 
 MAX_RANGE_M = 100e3  # a point further from the start than this is a mistake, not a mission
 MAX_CLIMB_RATE_MPS = 8.0  # the UAV's climb at full thrust at cruise is about this
@@ -92,7 +92,7 @@ def check_radius(w: str, radius_m, airspeed_mps: float, wind_mps: float) -> None
     if radius_m is None or not radius_m > 0:
         raise ScenarioError(f"{w}: radius_m must be given and positive, got {radius_m}")
     ground = airspeed_mps + wind_mps
-    bank = math.degrees(math.atan(ground ** 2 / (UAV.g_mps2 * radius_m)))
+    bank = math.degrees(turn_bank_rad(UAV, ground, radius_m))
     limit = math.degrees(guidance.BANK_LIMIT_RAD)
     if bank > limit:
         raise ScenarioError(f"{w}: radius_m = {radius_m:g} at {ground:g} m/s over the ground "

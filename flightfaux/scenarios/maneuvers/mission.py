@@ -18,6 +18,7 @@ from flightfaux.autopilot import guidance
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.scenarios import legs as mission_legs
 from flightfaux.scenarios.maneuvers.base import UAV, Maneuver
+from flightfaux.scenarios.maneuvers.coordinated_turn import turn_bank_rad
 from flightfaux.telemetry.columns import FLIGHT_COLUMNS
 
 KEPT = ("t_s", "leg", "path_error_m", "path_captured", "h_m", "h_cmd_m", "airspeed_mps",
@@ -62,7 +63,7 @@ class Mission(Maneuver, tag="mission"):
         radii = [leg.radius_m for leg in self.legs if getattr(leg, "radius_m", None)]
         V = max([scenario.flight.airspeed_mps] + [leg.airspeed_mps for leg in self.legs
                                                   if leg.airspeed_mps is not None])
-        return max([0.0] + [math.degrees(math.atan(V ** 2 / (UAV.g_mps2 * R))) for R in radii])
+        return max([0.0] + [math.degrees(turn_bank_rad(UAV, V, R)) for R in radii])
 
     def reference(self, scenario, uav: TacticalUAV, rho_kgpm3: float, steps: int, dt_s: float,
                   airspeeds_mps=()):
