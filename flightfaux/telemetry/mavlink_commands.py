@@ -144,6 +144,11 @@ def _finite(v: float) -> bool:
     return isinstance(v, (int, float)) and math.isfinite(v)
 
 
+def _north_east(lat: float, lon: float, origin: tuple[float, float], m_per_deg) -> tuple[float, float]:
+    """(north_m, east_m) of a latitude and longitude from ``origin`` (lat, lon), the short way round."""
+    return (lat - origin[0]) * m_per_deg[0], ((lon - origin[1] + 180.0) % 360.0 - 180.0) * m_per_deg[1]
+
+
 def _speed_type(v: float) -> str:
     return f"{v:g} ({_name('SPEED_TYPE', int(v))})" if _finite(v) else f"{v}"
 
@@ -217,9 +222,7 @@ def legs_of_items(items: list[dict], scenario, home: tuple[float, float]) -> tup
                           "give latitude and longitude (a MAV_FRAME_GLOBAL_* frame)")
         lat, lon, z = it["x"] / 1e7, it["y"] / 1e7, it["z"]
         if seq == 0 and cmd == mavlink.MAV_CMD_NAV_WAYPOINT:
-            dn = (lat - home[0]) * m_per_deg[0]
-            de = ((lon - home[1] + 180.0) % 360.0 - 180.0) * m_per_deg[1]
-            if math.hypot(dn, de) <= HOME_ITEM_RADIUS_M:
+            if math.hypot(*_north_east(lat, lon, home, m_per_deg)) <= HOME_ITEM_RADIUS_M:
                 leg_of_item.append(None)
                 continue
         common = {"altitude_m": float(z) if _finite(z) else None,
@@ -306,6 +309,7 @@ class CommandLink:
         self.commander = None
         self.stats: Counter[str] = Counter({key: 0 for key in STATS})
         self._params: dict[bytes, float] = {}
+        self._names: list[bytes] = []
         self._reset()
 
     # ---- set up ------------------------------------------------------------------
@@ -321,6 +325,7 @@ class CommandLink:
     def open(self, params: dict[bytes, float]) -> None:
         """A new run: its parameters (PARAM_ID -> value), nothing uploaded, nothing flown yet."""
         self._params = dict(params)
+        self._names = list(self._params)
         self._reset()
 
     def _reset(self) -> None:
@@ -566,9 +571,8 @@ class CommandLink:
         if self.commander is None:
             raise Refused(mavlink.MAV_RESULT_DENIED, NO_FLIGHT)
         f = self.commander.scenario.flight
-        m_per_deg = metres_per_degree(f.latitude_deg, f.altitude_m)
-        return ((lat - f.latitude_deg) * m_per_deg[0],
-                ((lon - f.longitude_deg + 180.0) % 360.0 - 180.0) * m_per_deg[1])
+        return _north_east(lat, lon, (f.latitude_deg, f.longitude_deg),
+                           metres_per_degree(f.latitude_deg, f.altitude_m))
 
     def _position(self) -> tuple[float, float]:
         here = self._here
@@ -675,12 +679,12 @@ class CommandLink:
 
     # ---- parameters --------------------------------------------------------------
     def param_value(self, index: int):
-        names = list(self._params)
+        names = self._names
         return mavlink.MAVLink_param_value_message(names[index], self._params[names[index]],
                                                    mavlink.MAV_PARAM_TYPE_REAL32, len(names), index)
 
     def _param_index(self, param_id: str, index: int) -> int:
-        names = list(self._params)
+        names = self._names
         if index < 0:
             pid = param_id.encode("ascii", errors="replace")[:PARAM_ID_LEN]
             index = names.index(pid) if pid in self._params else -1
@@ -772,8 +776,7 @@ class CommandLink:
         if len(up.items) < up.count:
             return self._request_item(up)
         self._upload = None
-        out = self._store(up)
-        return out
+        return self._store(up)
 
     def _store(self, up: _Upload) -> list:
         """The items of a finished upload, checked and handed to the Commander as a mission."""

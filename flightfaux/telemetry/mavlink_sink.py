@@ -47,7 +47,8 @@ import numpy as np
 from flightfaux.models.tactical_uav.parameters import TacticalUAV
 from flightfaux.sim.sink import Sink
 # pymavlink, set up for MAVLink 2 there (the wire protocol is fixed at its first import)
-from flightfaux.telemetry.mavlink_commands import GCS_SYSID, CommandLink, Text, mavlink, mavutil
+from flightfaux.telemetry.mavlink_commands import (GCS_SYSID, PARAM_ID_LEN, CommandLink, Text,
+                                                   mavlink, mavutil)
 
 log = logging.getLogger(__name__)
 
@@ -61,7 +62,6 @@ WORK_PER_POLL_S = 0.01  # ... in which it works at most this long on what arrive
 STATUS_PERIOD_S = 1.0  # HOME_POSITION and EXTENDED_SYS_STATE
 FINAL_HEARTBEATS = 3
 STATUSTEXT_LEN = 50
-PARAM_ID_LEN = 16
 F32_MAX = 3.4028234663852886e38
 LIMIT_KEYS = ("aileron_rad", "elevator_rad", "rudder_rad", "thrust_n")
 
