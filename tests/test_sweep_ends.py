@@ -16,31 +16,13 @@ import time
 
 import psutil
 import pytest
+from test_sweeps import SHORT_TURBULENT, turbulent_scenario
 
 from flightfaux.apps import sweeps
 from flightfaux.sim import signals
 
 # Flights far longer than the test waits: a signal always finds the workers flying.
-LONG_TURBULENT = """
-[flight]
-duration_s = 600
-settle_s = 2
-[maneuver]
-start_s = 1
-[atmosphere]
-kind = "turbulent"
-severity = "light"
-"""
-SHORT_TURBULENT = """
-[flight]
-duration_s = 5
-settle_s = 2
-[maneuver]
-start_s = 1
-[atmosphere]
-kind = "turbulent"
-severity = "light"
-"""
+LONG_TURBULENT = turbulent_scenario(600)
 
 
 def _descendants(pid):

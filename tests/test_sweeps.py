@@ -24,9 +24,13 @@ from flightfaux.telemetry import plots
 # 300 samples: on the 2 x 2 grid one start of 6.10 converges and three have not yet.
 VDP_STEPS = 300
 # 5 s flights, turning from 1 s, measured from 2 s: the shortest flight with a turn to measure.
-SHORT_TURBULENT = """
+
+
+def turbulent_scenario(duration_s: float) -> str:
+    """A scenario file's text: ``duration_s`` of light turbulence, as SHORT_TURBULENT's."""
+    return f"""
 [flight]
-duration_s = 5
+duration_s = {duration_s:g}
 settle_s = 2
 [maneuver]
 start_s = 1
@@ -34,6 +38,9 @@ start_s = 1
 kind = "turbulent"
 severity = "light"
 """
+
+
+SHORT_TURBULENT = turbulent_scenario(5)
 
 
 @pytest.fixture(scope="module")

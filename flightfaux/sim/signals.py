@@ -76,8 +76,7 @@ def as_exceptions():
     try:
         yield
     except KeyboardInterrupt:  # raised by code that installed Python's own SIGINT handler
-        _received.append("interrupted")
-        raise Stopped("interrupted") from None
+        raise Stopped(_take(signal.SIGINT)) from None
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
