@@ -1,4 +1,4 @@
-"""Command line: ``flightfaux example``, ``fly``, ``replay``, ``sweep``.
+"""Command line: ``flightfaux example``, ``fly``, ``replay``, ``sweep``, ``reproduce``.
 
 Thin on purpose: every command is one call of the library.  Bad input is one
 line on stderr and exit code 2; no traceback.
@@ -155,6 +155,25 @@ def _sweep(args) -> int:
         raise UsageError(f"flightfaux sweep: {exc}") from None
 
 
+def _reproduce(args) -> int:
+    from flightfaux.apps import claims
+
+    known = {c.source for c in claims.load_all().values()}
+    unknown = sorted(set(args.only or ()) - known)
+    if unknown:
+        raise UsageError(f"flightfaux reproduce: no claims for {', '.join(unknown)}; "
+                         f"known: {', '.join(sorted(known, key=claims.order))}")
+    out = _run_folder("reproduce", Path(args.out))
+    summaries = claims.run_sources(out, args.only)
+    text = claims.report(summaries)
+    if args.report != "-":
+        Path(args.report).write_text(text)
+        print(f"wrote {args.report} from the runs in {out}")
+    else:
+        print(text)
+    return 0
+
+
 def _print_summary(s: dict) -> None:
     def fmt(v, spec):
         return "n/a" if v is None else format(v, spec)
@@ -237,6 +256,21 @@ def build_parser() -> argparse.ArgumentParser:
                                     "finish; a rerun resumes), DIR/sweep.png and DIR/summary.json.")
     add_sweep_arguments(sw)
     sw.set_defaults(func=_sweep)
+
+    rr = sub.add_parser("reproduce", help="run every example and flight the thesis's claims rest on "
+                                          "and write the reproduction report",
+                        description="Run the runs behind each of the thesis's claims (its examples "
+                                    "and Chapter 7's flights) into --out, then write the report: one "
+                                    "row per claim with what the thesis says, what the run measured, "
+                                    "the verdict and the test that asserts it.")
+    rr.add_argument("--out", metavar="DIR", default="out/reproduction",
+                    help="folder for the runs (default out/reproduction)")
+    rr.add_argument("--report", metavar="FILE", default="docs/reproduction.md",
+                    help="where the report goes, - for standard output (default docs/reproduction.md)")
+    rr.add_argument("--only", nargs="+", metavar="ID",
+                    help="run only these sources (example ids such as 5.2, or 7 for Chapter 7); "
+                         "the report then covers only them")
+    rr.set_defaults(func=_reproduce)
     return p
 
 
