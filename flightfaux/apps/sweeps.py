@@ -4,7 +4,7 @@ Sweep IDs and their points (one task each):
 
 * ``6.10``: Van der Pol domain of attraction under output feedback, x0 on an N x N
   grid of [-10, 10]^2 (Example 6.10).
-* ``6.11``: ball-and-beam domain of attraction, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s
+* ``6.11``: ball-and-beam domain of attraction, x1,0 in (0, 60] m, x2,0 in [-15, 5] m/s
   (Example 6.11), full-state or output feedback.
 * ``rtac-map``: the RTAC's attainable amplitude/frequency map of Fig. 6.15, N x N.
 * ``pareto-5.1``, ``pareto-5.3``, ``pareto-6.1``, ``pareto-6.3``: Js against Jc over R2
@@ -61,7 +61,7 @@ from flightfaux import jit, scenarios
 from flightfaux.apps import robustness
 from flightfaux.apps.examples import ch5, ch6_stabilisation
 from flightfaux.apps.examples import ch6_tracking as ch6
-from flightfaux.apps.examples.registry import regulation_variant, tracking_variant, variant
+from flightfaux.apps.examples.registry import regulation_variant, tracking_variant
 from flightfaux.models import rtac, van_der_pol
 from flightfaux.scenarios.schema import CONTROLLERS
 from flightfaux.sim import signals
@@ -155,14 +155,13 @@ def vdp_doa_points(points: list[dict]) -> list[dict]:
 
 
 def _ball_beam_doa_row(tr) -> dict:
-    err = tr.final_state_norm()
-    return _judged(variant(tr, np.eye(4), converged=err < ch6.BB_DOA_X_TOL, final_error=err),
-                   ch6.BB_DOA_X_TOL)
+    v = ch6.ball_beam_doa_variant(tr)
+    return _judged(v, v["tolerance"])
 
 
 def ball_beam_doa_point(p: dict) -> dict:
     """Example 6.11 from x0 = (x1_0_m, x2_0_mps, 0, 0): ``ch6_tracking.ball_beam_doa_run``;
-    converged: ||x_N|| < BB_DOA_X_TOL (as ``ch6_tracking.domain_of_attraction``)."""
+    converged as ``ch6_tracking.ball_beam_doa_variant`` judges it."""
     return _ball_beam_doa_row(ch6.ball_beam_doa_run([p["x1_0_m"], p["x2_0_mps"], 0.0, 0.0],
                                                     p["feedback"], p["steps"]))
 
@@ -302,7 +301,7 @@ def build(sweep_id: str, grid: int | None = None, *, steps: int | None = None,
     if sweep_id == "6.11":
         if feedback not in ("full-state", "output"):
             raise ValueError(f"6.11 feedback must be 'full-state' or 'output', got {feedback!r}")
-        pts = _grid_points(("x1_0_m", "x2_0_mps"), np.linspace(0, 60, n), np.linspace(-15, 5, n),
+        pts = _grid_points(("x1_0_m", "x2_0_mps"), *ch6.ball_beam_doa_axes(n, n),
                            feedback=feedback, steps=steps or ch6.BB_DOA_STEPS)
         return Sweep("6.11", f"Example 6.11: ball and beam, {feedback} feedback",
                      ball_beam_doa_point, pts, ("x1_0_m", "x2_0_mps", "feedback", "steps"),

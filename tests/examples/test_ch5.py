@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
+from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, TRACKING_WINDOW
 from flightfaux.apps.examples import ch5
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import rtac
@@ -43,35 +44,59 @@ def test_5_1_first_input_is_the_discrete_lq_gain_at_x0(sdc):
 
 @pytest.mark.parametrize("sdc", ch5.VDP_SDCS)
 def test_5_1_sdre_stabilises_the_van_der_pol_oscillator(sdc):
-    # 500 of the thesis's 1000 steps: the state has already lost > 98.5 % of its norm
-    # and is still decaying.
-    tr = ch5.stabilise(vdp_truth(), sdc, "sdre", ch5.Weights(ch5.VDP_R1, 0.1), 500, x0=vdp.X0)
+    # The thesis's 1000 steps, judged as every regulator is (claims.REGULATION_FRACTION).
+    tr = ch5.stabilise(vdp_truth(), sdc, "sdre", ch5.Weights(ch5.VDP_R1, 0.1), ch5.VDP_FULL_STEPS,
+                       x0=vdp.X0)
     norms = np.linalg.norm(tr.x, axis=1)
     assert tr.completed
-    assert norms[-1] < 0.015 * norms[0]
-    assert norms[-1] < norms[400] < norms[300]  # still decaying, not settling on a cycle
+    assert norms[-1] < REGULATION_FRACTION * norms[0]
+    assert norms[-1] < norms[800] < norms[600]  # still decaying, not settling on a cycle
+
+
+@pytest.mark.parametrize("sdc", ch5.VDP_SDCS)
+def test_5_1_the_largest_input_is_the_first_set_by_the_dare_at_x0(sdc):
+    # Fig. 5.1 shows inputs near -250 and x2 near -20.  The run's largest |u| is its first,
+    # fixed by scipy's DARE at x0 alone, and it is five times smaller.
+    tr = ch5.stabilise(vdp_truth(), sdc, "sdre", ch5.Weights(ch5.VDP_R1, 0.1), 300, x0=vdp.X0)
+    A, B = vdp_sdc_by_hand(sdc, vdp.X0)
+    P = sla.solve_discrete_are(A, B, ch5.VDP_R1, np.array([[0.1]]))
+    u0 = (-np.linalg.solve(B.T @ P @ B + 0.1, B.T @ P @ A) @ vdp.X0)[0]  # (5.23)
+    assert np.max(np.abs(tr.u)) == pytest.approx(abs(u0), rel=1e-9)  # two DARE solvers agree
+    assert abs(u0) < 50.0 and np.min(tr.x[:, 1]) > -3.0  # against Fig. 5.1's 250 and -20
+
+
+def _tradeoff(kind, R2_values, steps, output):
+    V = dict(V1=ch5.VDP_V1, V2=ch5.VDP_V2) if output else {}
+    _, table = ch5.pareto_sweep(vdp_truth(), kind, ch5.VDP_SDCS, ch5.VDP_R1, steps, x0=vdp.X0,
+                                tol=ch5.VDP_TOL, R2_values=R2_values, **V)
+    for sdc, rows in table.items():
+        assert all(r["converged"] for r in rows), sdc
+        Js, Jc = np.array([r["Js"] for r in rows]), np.array([r["Jc"] for r in rows])
+        assert np.all(np.diff(Js) > 0) and np.all(np.diff(Jc) < 0), sdc
 
 
 def test_5_1_pareto_state_cost_rises_and_control_cost_falls_with_R2():
-    # A1 over 400 steps: Js and Jc are within 1 % of their 1000-step values (the
-    # tail adds ~0), and the three R2 values span the thesis's range a decade apart.
-    costs = []
-    for R2 in (0.01, 0.1, 1.0):
-        tr = ch5.stabilise(vdp_truth(), "A1", "sdre", ch5.Weights(ch5.VDP_R1, R2), 400, x0=vdp.X0)
-        costs.append((tr.state_cost(ch5.VDP_R1), tr.control_cost()))
-    Js, Jc = np.array(costs).T
-    assert np.all(np.diff(Js) > 0) and np.all(np.diff(Jc) < 0)
+    # Every model over 600 steps, by which each is below the tolerance: Js and Jc are within
+    # 1 % of their 1000-step values (the tail adds ~0); three R2 values a decade apart span
+    # most of the thesis's range (the example sweeps ten).
+    _tradeoff("sdre", (0.01, 0.1, 1.0), 600, output=False)
+
+
+def test_5_3_pareto_state_cost_rises_and_control_cost_falls():
+    # Output feedback, every model, 700 of 1500 steps: by then the state is below the
+    # regulation tolerance for every R2 here, and the rest of the run adds < 1 % to Js, Jc.
+    _tradeoff("sdre", (0.01, 0.1, 1.0), 700, output=True)
 
 
 @pytest.mark.parametrize("sdc", ch5.VDP_SDCS)
 def test_5_3_output_feedback_sdre_stabilises_from_a_zero_estimate(sdc):
-    # 500 of 1500 steps (two DAREs per step): state and estimate have both lost > 95 %
-    # of the initial norm, and the rest of the thesis's horizon only continues the decay.
+    # 700 of 1500 steps (two DAREs per step): state and estimate are both below the
+    # regulation tolerance, and the rest of the thesis's horizon only continues the decay.
     w = ch5.Weights(ch5.VDP_R1, 1.0, ch5.VDP_V1, ch5.VDP_V2)
-    tr = ch5.stabilise(vdp_truth(), sdc, "sdre", w, 500, x0=vdp.X0)
+    tr = ch5.stabilise(vdp_truth(), sdc, "sdre", w, 700, x0=vdp.X0)
     assert tr.completed
-    assert np.linalg.norm(tr.x[-1]) < 0.05 * np.linalg.norm(vdp.X0)
-    assert tr.diagnostics["xhat_norm"][-1] < 0.05 * np.linalg.norm(vdp.X0)
+    assert np.linalg.norm(tr.x[-1]) < ch5.VDP_TOL
+    assert tr.diagnostics["xhat_norm"][-1] < ch5.VDP_TOL
     assert np.allclose(tr.y[:, 0], tr.x[:-1, 0])  # the compensator was fed q only
 
 
@@ -136,23 +161,27 @@ def test_5_4_with_the_arm_measured_the_compensator_is_locally_stabilising(case):
         assert np.max(np.abs(np.linalg.eigvals(loop))) < 1 - 1e-6  # strictly inside
 
 
-def test_5_4_arm_angle_only_output_feedback_sdre_stabilises_the_rtac():
-    # The thesis's 10000 steps for A1 (A1-A4 end alike, two DAREs per step): the arm's
-    # swings decay steadily and the norm ends below RTAC_TOL, a fifth of ||x0||.
-    C, weights = ch5.rtac_output_cases("sdre")["arm"]
+@pytest.mark.parametrize("case", ["arm", "cart+arm"])
+def test_5_4_output_feedback_sdre_with_the_arm_measured_stabilises_the_rtac(case):
+    # A1 (A1-A4 end alike, two DAREs per step) over 20000 steps, by which its norm is below
+    # the regulation tolerance (the example runs every model for 50000; AJ of the arm case,
+    # weighting the cart by 1 only, needs ~42000).
+    C, weights = ch5.rtac_output_cases("sdre")[case]
     sdc, w = weights["A1"]
-    tr = ch5.stabilise(rtac.model(C=C).euler(rtac.TS_S), sdc, "sdre", w, ch5.RTAC_STEPS, x0=rtac.X0)
+    tr = ch5.stabilise(rtac.model(C=C).euler(rtac.TS_S), sdc, "sdre", w, 20000, x0=rtac.X0)
     assert tr.completed and tr.diagnostics["Q_failures"][-1] == 0
     norms = np.linalg.norm(tr.x, axis=1)
     assert norms[-1] < ch5.RTAC_TOL
-    assert np.max(norms[5000:]) < 0.5 * np.max(norms[:5000])  # decaying, not a limit cycle
+    assert np.max(norms[10000:]) < 0.5 * np.max(norms[:10000])  # decaying, not a limit cycle
 
 
-def test_5_2_full_state_sdre_stabilises_the_rtac():
-    # A3 and 4500 of 10000 steps (one DARE per step): the arm's swings have died down
-    # and the norm is below RTAC_TOL (a fifth of ||x0||); every DARE was solvable.
+@pytest.mark.parametrize("sdc, q, R2, steps", [("A3", 1e3, 1.0, 6000), ("AJ", 100.0, 5.0, 15000)])
+def test_5_2_full_state_sdre_stabilises_the_rtac(sdc, q, R2, steps):
+    # A3 (A1-A4 alike; one DARE per step) is below the regulation tolerance by 6000 steps;
+    # the Jacobian AJ, weighting the cart ten times less, by 15000 (the thesis shows 10000,
+    # where AJ is at 8 % of ||x0||).  Every DARE was solvable.
     truth = rtac.model().euler(rtac.TS_S)
-    tr = ch5.stabilise(truth, "A3", "sdre", ch5.rtac_weights(1e3, 1.0), 4500, x0=rtac.X0)
+    tr = ch5.stabilise(truth, sdc, "sdre", ch5.rtac_weights(q, R2), steps, x0=rtac.X0)
     assert tr.completed and tr.diagnostics["P_failures"][-1] == 0
     assert np.linalg.norm(tr.x[-1]) < ch5.RTAC_TOL
 
@@ -180,6 +209,8 @@ def test_5_5_step_tracking_settles_on_the_static_optimum_not_on_zero_error():
         assert np.isclose(tr.u[k, 0], u_opt, atol=1e-6)
         # The law has no integral action: about R2 / (R1 + R2) of the command remains.
         assert np.isclose(tr.z[k, 0], 0.01 / 1.01, rtol=0.01)  # mu (1 - x1^2) d adds < 0.5 %
+    # ... which is within the tracking tolerance: the step is followed, d rejected.
+    assert tr.final_error(TRACKING_WINDOW) < TRACKING_FRACTION
 
 
 def test_5_5_harmonic_error_is_the_frequency_response_of_the_quasi_static_law():

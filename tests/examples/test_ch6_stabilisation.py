@@ -11,7 +11,7 @@ from flightfaux.apps.examples.registry import run_example
 from flightfaux.models import rtac
 from flightfaux.models import van_der_pol as vdp
 
-from .test_ch5 import undetectable_modes, vdp_sdc_by_hand
+from .test_ch5 import _tradeoff, undetectable_modes, vdp_sdc_by_hand
 
 
 def vdp_truth():
@@ -41,16 +41,18 @@ def test_6_1_fpre_stabilises_the_van_der_pol_oscillator(sdc):
                        x0=vdp.X0)
     assert tr.completed
     assert np.linalg.norm(tr.x[-1]) < 1e-4 * np.linalg.norm(vdp.X0)  # 15 s of a loop decaying ~e^-1.2t
+    assert np.max(np.abs(tr.u)) < 25.0  # Fig. 6.1's inputs stay within -25..15
 
 
 def test_6_1_pareto_state_cost_rises_and_control_cost_falls_with_R2():
-    # Three of the example's seven R2 values, a decade apart, over the full horizon.
-    _, table = ch5.pareto_sweep(vdp_truth(), "fpre", ch5.VDP_SDCS, ch5.VDP_R1, ch6.VDP_FULL_STEPS,
-                                x0=vdp.X0, tol=ch5.VDP_TOL, R2_values=(0.01, 0.1, 1.0))
-    for sdc, rows in table.items():
-        assert all(r["converged"] for r in rows)
-        Js, Jc = np.array([r["Js"] for r in rows]), np.array([r["Jc"] for r in rows])
-        assert np.all(np.diff(Js) > 0) and np.all(np.diff(Jc) < 0), sdc
+    # Three of the example's ten R2 values, a decade apart, over 800 of 1500 steps
+    # (the state is below the tolerance by then and the tail adds < 1 % to the costs).
+    _tradeoff("fpre", (0.01, 0.1, 1.0), 800, output=False)
+
+
+def test_6_3_pareto_state_cost_rises_and_control_cost_falls():
+    # Output feedback, three R2 values over 1000 of 2000 steps, as for 6.1.
+    _tradeoff("fpre", (0.01, 0.1, 1.0), 1000, output=True)
 
 
 @pytest.mark.parametrize("sdc", ch5.VDP_SDCS)
@@ -62,11 +64,11 @@ def test_6_3_output_feedback_fpre_stabilises_from_a_zero_estimate(sdc):
     assert tr.diagnostics["xhat_norm"][-1] < 1e-4 * np.linalg.norm(vdp.X0)
 
 
-@pytest.mark.parametrize("sdc, q, steps", [("A1", 1e3, 5000), ("AJ", 100.0, ch5.RTAC_STEPS)])
+@pytest.mark.parametrize("sdc, q, steps", [("A1", 1e3, 6000), ("AJ", 100.0, 20000)])
 def test_6_2_full_state_fpre_stabilises_the_rtac(sdc, q, steps):
-    # A1 for the SDCs (A1-A4 behave alike) over half the thesis's 10000 steps, by which
-    # its norm is below RTAC_TOL; the Jacobian AJ is the slowest, still settling at 10 s,
-    # so it runs the whole horizon.
+    # A1 for the SDCs (A1-A4 behave alike) over 6000 steps, by which its norm is below the
+    # regulation tolerance; the Jacobian AJ is the slowest (8 % of ||x0|| at the thesis's
+    # 10000 steps) and is below it by 20000.
     tr = ch5.stabilise(rtac.model().euler(rtac.TS_S), sdc, "fpre", ch5.rtac_weights(q, 1.0),
                        steps, x0=rtac.X0)
     assert tr.completed
@@ -79,13 +81,12 @@ def test_6_4_contrast_cart_only_sdre_fails_and_fpre_runs_but_leaves_the_arm_unre
     sdre = ch5.stabilise(truth, "A2", "sdre", w, 10, x0=rtac.X0)
     assert sdre.failure is not None and sdre.steps == 0  # no stabilising estimator DARE at k = 0
 
-    # 6000 of the thesis's 10000 steps: the cart is at rest by then, the arm is not.
+    # The thesis's 10000 steps: the FPRE runs where the SDRE cannot start, with finite P, Q ...
     truth, w = rtac_case("fpre", "cart", "A2")
-    fpre = ch5.stabilise(truth, "A2", "fpre", w, 6000, x0=rtac.X0)
-    assert fpre.completed
-    assert ch5.cart_variant(fpre, w.R1, ch5.CART_TOL)["converged"]  # the cart comes to rest
-    # The arm is unobservable from the cart at rest, also at the origin (so no observer-based
-    # law stabilises it to first order) ...
+    fpre = ch5.stabilise(truth, "A2", "fpre", w, ch5.RTAC_THESIS_STEPS, x0=rtac.X0)
+    assert fpre.completed and np.all(np.isfinite(fpre.diagnostics["P_norm"]))
+    # ... but it cannot stabilise: the arm is unobservable from the cart at rest, also at the
+    # origin, so no observer-based law stabilises it to first order ...
     assert undetectable_modes(truth.A(np.zeros(4)), rtac.C_CART)
     # ... and the estimator's Q grows along that direction without settling.
     Q = fpre.diagnostics["Q_norm"]
@@ -93,15 +94,28 @@ def test_6_4_contrast_cart_only_sdre_fails_and_fpre_runs_but_leaves_the_arm_unre
     assert np.linalg.norm(fpre.x[-1]) > ch5.RTAC_TOL  # the arm is still moving
 
 
-def test_6_4_output_feedback_fpre_with_the_arm_angle_measured_stabilises():
-    # A1 (A1-A4 behave alike) over the thesis's 10000 steps; the arm-only case, as
-    # cart + arm measures more and settles alike (about 3 s per run).
-    truth, w = rtac_case("fpre", "arm", "A1")
-    tr = ch5.stabilise(truth, "A1", "fpre", w, ch5.RTAC_STEPS, x0=rtac.X0)
+@pytest.mark.parametrize("case", ["arm", "cart+arm"])
+def test_6_4_output_feedback_fpre_with_the_arm_measured_stabilises(case):
+    # A1 (A1-A4 behave alike) over 20000 steps, by which its norm is below the regulation
+    # tolerance (the example runs every model for 50000 steps).
+    truth, w = rtac_case("fpre", case, "A1")
+    tr = ch5.stabilise(truth, "A1", "fpre", w, 20000, x0=rtac.X0)
     assert tr.completed
     assert np.linalg.norm(tr.x[-1]) < ch5.RTAC_TOL
     Q = tr.diagnostics["Q_norm"]
     assert np.isclose(Q[-1], Q[len(Q) // 2], rtol=1e-2)  # with the arm seen, Q settles
+
+
+def test_6_4_the_jacobian_model_has_the_largest_state_cost_with_cart_and_arm_measured():
+    # The thesis's 10000 steps: A1 (A1-A4 have Js within 0.3 % of each other) against AJ, with
+    # the same weights; the state cost of the tail beyond 10000 steps is < 1 % of either.
+    costs = {}
+    for sdc in ("A1", "AJ"):
+        truth, w = rtac_case("fpre", "cart+arm", sdc)
+        tr = ch5.stabilise(truth, sdc, "fpre", w, ch5.RTAC_THESIS_STEPS, x0=rtac.X0)
+        assert tr.completed
+        costs[sdc] = tr.state_cost(w.R1)
+    assert costs["AJ"] > 1.2 * costs["A1"]  # the example measures 4.19e4 against 3.28e4
 
 
 def test_run_example_6_1_writes_summary_and_figures(tmp_path, monkeypatch):

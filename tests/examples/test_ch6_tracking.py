@@ -135,6 +135,35 @@ def test_6_6_with_mu_0_15_z_falls_by_orders_then_levels_off(output_feedback):
     assert last > 1e-5
 
 
+def _fit_residual(u: np.ndarray, omegas) -> float:
+    """max |u - its least-squares fit by sinusoids of the given frequencies (rad/sample)|."""
+    k = np.arange(len(u))
+    basis = np.column_stack([f(w * k) for w in omegas for f in (np.sin, np.cos)])
+    coef, *_ = np.linalg.lstsq(basis, u, rcond=None)
+    return float(np.max(np.abs(u - basis @ coef)))
+
+
+def test_6_6_the_level_of_z_is_set_by_the_harmonics_missing_from_the_internal_model():
+    # The input that makes the Euler plant (3.62) of (5.26) follow r exactly, from the
+    # equations alone: x1 = r, x1' = x2 + d gives x2, and x2' = -x1 + mu (1 - x1^2) x2 + u gives u.
+    Ts, mu, k = van_der_pol.TS_S, 0.15, np.arange(5000)
+    r = np.sin(ch6.VDP_OMEGA_COMMAND * np.arange(5002))
+    d = np.cos(ch6.VDP_OMEGA_DISTURBANCE * np.arange(5002))
+    x2 = np.diff(r) / Ts - d[:-1]
+    x1 = r[:-1]
+    u = np.diff(x2) / Ts + x1[:-1] - mu * (1 - x1[:-1] ** 2) * x2[:-1]
+    thesis = (ch6.VDP_OMEGA_COMMAND, ch6.VDP_OMEGA_DISTURBANCE)
+    # The thesis's internal model cannot make it: what Omega1, Omega2 leave is ~mu/4 ...
+    assert _fit_residual(u[k], thesis) > 0.03
+    # ... and the harmonics of mu x1^2 x2 make it to rounding (u ~ 100: 1e-9 is rounding's margin).
+    assert _fit_residual(u[k], (*thesis, *ch6.VDP_HARMONICS)) < 1e-9
+    # So the level of z is the internal model's: with the harmonics added z falls to the
+    # thesis's ln|z| ~ -20 (|z| ~ 2e-9; ~3e-10 is reached), without them it stays > 1e-5.
+    level = {h: tail_max(ch6.vdp_internal_model_run("A1", False, harmonics=h).z, -500)
+             for h in (False, True)}
+    assert level[True] < np.exp(-20.0) < 1e-5 < level[False]
+
+
 # ---- Example 6.7: RTAC --------------------------------------------------------------
 
 def test_rtac_arm_demand_matches_the_equations_of_motion():
@@ -175,6 +204,28 @@ def test_6_7_the_thesis_command_is_unattainable_and_the_map_marks_it():
     assert demand > 4 / np.pi and not ok[0, 0]
 
 
+def test_6_7_inputs_of_A1_A2_oscillate_more_than_those_of_A3_A4():
+    # The closest pair of the example's four (max |u| after the first third: A1 38.8, A2 29.3,
+    # A3 15.7, A4 8.7), over 10000 of its 20000 samples, by which the oscillation has set in.
+    late = {sdc: float(np.max(np.abs(tr.u[len(tr.u) // 3:])))
+            for sdc, tr in ((s, ch6.rtac_internal_model_run(s, False, steps=10000)) for s in ("A2", "A3"))}
+    assert late["A2"] > 1.5 * late["A3"]
+
+
+def test_6_7_near_the_natural_frequency_larger_amplitudes_are_followed():
+    # Without a disturbance, from rest: 0.06 m near the natural frequency (0.0095 rad/sample)
+    # is followed more closely, relative to its amplitude, than 0.005 m at 0.0075 rad/sample.
+    # 6000 samples: the ratio of the two relative errors has settled (it is ~5 at 10000).
+    rel = {}
+    for a, om in ((0.06, 0.0095), (0.005, 0.0075)):
+        tr = ch6.rtac_internal_model_run("A1", True, amplitude_m=a, omega=om, disturbance_n=0.0,
+                                         x0=np.zeros(4), steps=6000)
+        rel[a] = tail_max(tr.z, -600) / a
+    assert rel[0.06] < rel[0.005] / 2
+    # The bound of (5.31) says why: near resonance the arm needs less to move the cart.
+    assert ch6.rtac_arm_demand(0.06, 9.5) < ch6.rtac_arm_demand(0.005, 7.5)
+
+
 # ---- Examples 6.8, 6.9: ball and beam -------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -199,23 +250,63 @@ def test_6_8_the_residual_is_a_nonlinear_effect(ball_beam_full_state):
     assert rel[0.1] / rel[0.05] > (0.1 / 0.05) ** 2
 
 
+def test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it():
+    # A4 at the thesis's two weights over its 15000 samples (max |u| after the first third:
+    # 1.47 against 0.12), against A1's 0.1 at R2 = 1e4.
+    late = {R2: float(np.max(np.abs(tr.u[len(tr.u) // 3:]))) for R2, tr in
+            ((R2, ch6.ball_beam_run("A4", False, R2=R2)) for R2 in (1e4, 1e5))}
+    assert late[1e4] > 5 * late[1e5]
+    assert late[1e5] < 0.2
+
+
 def test_6_8_output_feedback_follows_the_command():
-    tr = ch6.ball_beam_run("A1", True, steps=3000)  # shortened from 15000: within 5 % by 2500
+    tr = ch6.ball_beam_run("A1", True, R2=1.0, omega=0.005)  # Fig. 6.21's case, 15000 samples
     assert tr.completed
-    assert tail_max(tr.z, -500) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
-    assert tail_max(tr.z, -500) < tail_max(tr.z, 0, 500) / 10
+    assert tail_max(tr.z, -1500) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
+    assert tail_max(tr.z, -1500) < tail_max(tr.z, 0, 500) / 10
 
 
-def test_6_9_fpre_from_identity_is_outrun_by_the_open_loop_instability():
-    # What the runs find (the thesis reports both converging): from Pa,0 = I the state
-    # diverges within 0.35 s, from Pa,0 = Pa it does not.  The cause: A1(x0) has a real
-    # eigenvalue of ~ +21 rad/s, doubling the error every 33 ms.
-    plant = ch6.ball_beam.model().using("A1")
-    assert np.max(np.linalg.eigvals(plant.A_continuous(ch6.ball_beam.X0)).real) > 20.0
+def test_6_9_from_identity_the_fpre_gain_stabilises_only_after_the_state_has_diverged():
+    # The thesis: Pa,0 = Pa gives the better transient, both converge at the same rate.  From
+    # Pa,0 = I the state diverges within 0.35 s, from Pa,0 = Pa it does not.  The cause:
+    # A1(x0) of (6.19)-(6.22) written out here has a real eigenvalue of +20.9 rad/s ...
+    M, J, g, Ts = 0.1, 1e-5, 9.8, ch6.ball_beam.TS_S
+    x1 = ch6.ball_beam.X0[0]
+    A_cont = np.array([[0, 1, 0, 0], [0, 0, -g, 0], [0, 0, 0, 1],
+                       [-M * g / (M * x1 ** 2 + J), 0, 0, 0]])  # x2 = x3 = x4 = 0 terms vanish
+    assert np.max(np.linalg.eigvals(A_cont).real) > 20.0
+    # ... and (3.45) from I, iterated here on the frozen augmented plant (3.39), first gives
+    # a stabilising gain (3.44) after more than 0.35 s (the example's own loop: k = 508).
+    A, B = np.eye(4) + Ts * A_cont, Ts * np.array([[0], [0], [0], [1 / (M * x1 ** 2 + J)]])
+    w = 0.001
+    Aim, Bim = np.array([[0, 1], [-1, 2 * np.cos(w)]]), np.array([[0.0], [1.0]])  # (3.57)
+    Aa = np.block([[A, np.zeros((4, 2))], [-Bim @ np.array([[1.0, 0, 0, 0]]), Aim]])
+    Ba = np.vstack([B, np.zeros((2, 1))])
+    R1, R2 = ch6.BB_R1, 1e4
+    P, first = np.eye(6), None
+    for k in range(2000):
+        G = Ba.T @ P @ Ba + R2
+        if np.max(np.abs(np.linalg.eigvals(Aa - Ba @ np.linalg.solve(G, Ba.T @ P @ Aa)))) < 1:
+            first = k
+            break
+        P = Aa.T @ P @ Aa - Aa.T @ P @ Ba @ np.linalg.solve(G, Ba.T @ P @ Aa) + R1
+    assert first is not None and first * Ts > 0.35
+    assert ch6.first_stabilising_step(np.eye(6)) == first
     from_identity = ch6.ball_beam_run("A1", True, P0="identity", steps=1000)
     from_are = ch6.ball_beam_run("A1", True, P0="are", steps=1000)
     assert not from_identity.completed and from_identity.t[-1] < 0.5
     assert from_are.completed and np.max(np.abs(from_are.x[:, 2])) < np.pi / 2
+
+
+def test_6_8_triangle_is_followed_between_corners_and_kicked_at_each():
+    # 8000 samples hold the corners at 4500 and 7500 (every 3000 from 1500).  Just before
+    # each, z is within 1 % of the 0.1 m amplitude (8.4e-4 measured); each slope reversal,
+    # which the double integrator does not model, kicks it to ~0.028, over 1 %.
+    tr = ch6.ball_beam_run("A1", True, R2=1.0, command="triangle", steps=8000)
+    assert tr.completed
+    for corner in (4500, 7500):
+        assert tail_max(tr.z, corner - 300, corner) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
+    assert tail_max(tr.z, 4500, 6000) > ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
 
 
 def test_triangle_is_piecewise_linear_with_the_given_amplitude():
@@ -231,14 +322,51 @@ def test_triangle_is_piecewise_linear_with_the_given_amplitude():
 
 # ---- Example 6.10: domain of attraction ------------------------------------------------
 
-def test_6_10_every_initial_state_of_a_3x3_grid_converges():
-    # Shortened from 1000 to 800 samples: the largest final error is then 7e-4 < 1e-3.
+def test_6_10_every_initial_state_converges_to_zero_error_at_1_minus_1():
+    # A 3 x 3 grid with the corners of [-10, 10]^2 (the example runs 7 x 7), shortened from
+    # 1000 to 800 samples: the largest final error is then 7e-4, below the 1 % tolerance.
     X1, X2, ok, metrics = ch6.domain_of_attraction("6.10", 3, steps=800)
     assert X1.shape == X2.shape == ok.shape == (3, 3)
     assert {X1.min(), X1.max(), X2.min(), X2.max()} == {-10.0, 10.0}
     assert ok.all(), metrics["final_error"]  # as the thesis found for [-10, 10]^2
     for path in metrics["paths"]:  # and to [1, -d] = [1, -1]: 1e-2 after 800 samples
         assert np.allclose(path[-1], [1.0, -1.0], atol=1e-2)
+        assert not np.allclose(path[-1], [1.0, 0.0], atol=0.5)  # not the thesis's [1, 0]
+
+
+# ---- Example 6.11: ball and beam, domain of attraction ------------------------------------
+
+def test_6_11_grid_is_that_of_fig_6_26_without_x1_0_equal_to_zero():
+    x1, x2 = ch6.ball_beam_doa_axes(*ch6.BB_DOA_GRID)
+    assert x1.min() > 0 and x1.max() == 60.0 and np.allclose(np.diff(x1), 5.0)
+    assert (x2.min(), x2.max()) == (-15.0, 5.0) and np.allclose(np.diff(x2), 2.5)
+
+
+def test_6_11_some_starts_converge_and_one_turns_the_beam_past_a_quarter_turn():
+    # Starts of Fig. 6.26's range with the thesis's 20000 samples.  Under full state the
+    # three at x2,0 = -5 m/s converge; under output feedback (q, theta) the near one turns the
+    # beam over and does not.  But (40 m, -12.5 m/s), of the example's grid, converges under
+    # full state after the beam passed 1.78 rad: the thesis's |theta| < pi/2 does not hold.
+    starts = [[10.0, -5.0, 0, 0], [30.0, -5.0, 0, 0], [60.0, -5.0, 0, 0], [40.0, -12.5, 0, 0]]
+    judged = {("full-state", tuple(s[:2])): ch6.ball_beam_doa_variant(tr) for s, tr in
+              zip(starts, ch6.batch_runs(ch6.ball_beam_doa_run, starts, "full-state"), strict=True)}
+    out = [[10.0, -5.0, 0, 0], [60.0, -5.0, 0, 0]]
+    judged.update({("output", tuple(s[:2])): ch6.ball_beam_doa_variant(tr) for s, tr in
+                   zip(out, ch6.batch_runs(ch6.ball_beam_doa_run, out, "output"), strict=True)})
+    assert all(judged["full-state", (x, -5.0)]["converged"] for x in (10.0, 30.0, 60.0))
+    assert judged["output", (60.0, -5.0)]["converged"]
+    assert not judged["output", (10.0, -5.0)]["converged"]
+    assert judged["output", (10.0, -5.0)]["theta_max_rad"] > np.pi / 2
+    past = judged["full-state", (40.0, -12.5)]
+    assert past["converged"] and past["theta_max_rad"] > np.pi / 2
+
+
+def test_6_11_position_only_starts_converge_far_out_on_the_beam():
+    # The farthest start, x1,0 = 60 m (the example runs 10..60 m): with the thesis's 20000
+    # samples it comes to rest (below 1e-5 of its start; 10000 samples were too few).
+    tr = ch6.ball_beam_doa_run([60.0, 0.0, 0.0, 0.0], "position")
+    v = ch6.ball_beam_doa_variant(tr)
+    assert v["converged"] and v["final_error"] < 1e-5 * 60.0
 
 
 def test_domain_of_attraction_rejects_unknown_examples():

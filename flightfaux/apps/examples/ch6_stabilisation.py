@@ -5,29 +5,28 @@ The FPRE counterparts of Examples 5.1-5.4, run through the same runners
 (6.3) and (6.7) in place of the algebraic ones, from P0 = Q0 = I.  The
 choices on costs and convergence are those of ``ch5``.
 
-What we find against the thesis:
+What we find against the thesis (the claims at the end of the module; docs/examples.md):
 
-* 6.1-6.3 stabilise with every model, as in the thesis; the Van der Pol
-  Pareto curves are monotone for full-state feedback (6.1).  For output
-  feedback (6.3) Jc hardly changes between R2 = 0.01 and 0.03 and Js is not
-  monotone at the large-R2 end for A1, A2.
-* 6.4, cart position only: the thesis's contrast holds in part.  The SDRE
-  fails (Example 5.4) and the FPRE runs to the end with finite P and Q and
-  brings the cart to rest, but it does not regulate the arm: the arm is
-  unobservable from the cart when it is at rest, the estimator's Q grows
-  along that direction, and the arm is still turning (x4 about 0.27 rad/s)
-  after the thesis's 10 s.  The thesis's Fig. 6.6 also shows the arm angle
-  far from zero.  The cart case is judged on the cart (``ch5.cart_variant``);
-  ``state_norm`` and the arm's final angle and rate are reported with it.
-* 6.4, arm angle, AJ (R1 = diag(10 I2, I2)): still settling at 10 s, so it
-  misses the RTAC_TOL criterion.
+* 6.1-6.3 stabilise with every model, as in the thesis, and the Van der Pol Pareto
+  curves are tradeoffs (Js rises as Jc falls along R2).
+* 6.4, cart position only: the SDRE fails (Example 5.4) and the FPRE runs to the end
+  with finite P and Q, but it does not stabilise: the arm is unobservable from the cart
+  at rest (also at the origin), the estimator's Q grows along that direction, and the
+  arm ends turned by about pi.  The cart case is judged on the cart
+  (``ch5.cart_variant``); ``state_norm`` and the arm's final angle and rate go with it.
+* 6.4, cart and arm measured: AJ has the largest state cost of the five models
+  (about 28 % above A1-A4), the thesis's "poor performance".
 """
 
 from __future__ import annotations
 
+from flightfaux.apps.claims import claim
 from flightfaux.apps.examples import ch5
 from flightfaux.apps.examples.ch5 import (
     RTAC_TOL,
+    num,
+    pareto_finds,
+    regulation_finds,
     rtac_full_state,
     rtac_output_feedback,
     vdp_stabilisation,
@@ -51,7 +50,8 @@ def example_6_1() -> ExampleOutput:
 @example("6.2", "Full-state-feedback FPRE stabilisation of the RTAC")
 def example_6_2() -> ExampleOutput:
     return rtac_full_state("fpre", 1.0, "fig6_3", "Example 6.2, FPRE full-state, RTAC", notes=[
-        "Ts = 0.001, 10000 steps, P0 = I4; R1 = diag(1e3 I2, I2), R2 = 1 (A1-A4); "
+        f"Ts = 0.001, {ch5.RTAC_STEPS} steps (the thesis's {ch5.RTAC_THESIS_STEPS} too), P0 = I4; "
+        "R1 = diag(1e3 I2, I2), R2 = 1 (A1-A4); "
         "R1 = diag(100 I2, I2), R2 = 1 (AJ)."])
 
 
@@ -69,7 +69,64 @@ def example_6_4() -> ExampleOutput:
     variants, trajs, figures = rtac_output_feedback(
         "fpre", {"cart": "fig6_6_cart", "arm": "fig6_7_arm", "cart+arm": "fig6_8_cart_arm"})
     return ExampleOutput(variants, figures, trajs, notes=[
-        "xhat0 = 0, P0 = Q0 = I4, 10000 steps, weights as in the thesis for each case.",
+        f"xhat0 = 0, P0 = Q0 = I4, {ch5.RTAC_STEPS} steps (the thesis's {ch5.RTAC_THESIS_STEPS} "
+        "too), weights as in the thesis for each case.",
         "Cart case: judged on the cart (x1, x2); the arm is not regulated (unobservable from "
         "the cart at rest): see state_norm, arm_angle_rad, arm_rate_radps.",
         f"converged: ||x_N|| < {RTAC_TOL:.3g} (cart case: ||(x1, x2)_N|| < {ch5.CART_TOL:.3g})."])
+
+
+# ---- the thesis's claims (flightfaux.apps.claims) ------------------------------------
+
+def _cart_only_finds(summary: dict) -> str:
+    v = summary["variants"]
+    return f"cart tolerance {num(ch5.CART_TOL)}; " + "; ".join(
+        f"{s}: cart {num(v[f'cart/{s}']['final_error'])} "
+        f"({'at rest' if v[f'cart/{s}']['converged'] else 'NOT at rest'}), ||x_N|| "
+        f"{num(v[f'cart/{s}']['state_norm'])}, arm {num(v[f'cart/{s}']['arm_angle_rad'])} rad "
+        f"turning at {num(v[f'cart/{s}']['arm_rate_radps'])} rad/s" for s in ch5.RTAC_SDCS)
+
+
+def _jacobian_finds(summary: dict) -> str:
+    v = summary["variants"]
+    return "cart+arm measured: " + "; ".join(
+        f"{s}: Js {num(v[f'cart+arm/{s}']['Js'])}, ||x|| at 10000 steps "
+        f"{num(v[f'cart+arm/{s}']['x_norm_thesis_horizon'])}, at the end "
+        f"{num(v[f'cart+arm/{s}']['final_error'])}" for s in ch5.RTAC_SDCS)
+
+
+T6 = "tests/examples/test_ch6_stabilisation.py::"
+claim("6.1a", "6.1", "Fig. 6.1", "Full-state FPRE from P0 = I2 brings the Van der Pol oscillator from "
+      "x0 = [3, 2] to the origin with A1, A2 and AJ within 1500 steps, with inputs within -25..15.",
+      regulation_finds(keys=("u_peak",)), test=T6 + "test_6_1_fpre_stabilises_the_van_der_pol_oscillator")
+claim("6.1b", "6.1", "Fig. 6.2", "Over R2 in [0.01, 10] each model traces a tradeoff: Js rises as Jc "
+      "falls.", pareto_finds, test=T6 + "test_6_1_pareto_state_cost_rises_and_control_cost_falls_with_R2")
+claim("6.2a", "6.2", "Fig. 6.3", "Full-state FPRE from P0 = I4 stabilises the RTAC with A1-A4 "
+      "(R1 = diag(1e3 I2, I2), R2 = 1) and AJ (R1 = diag(100 I2, I2), R2 = 1).",
+      regulation_finds(keys=("x_norm_thesis_horizon",)),
+      test=T6 + "test_6_2_full_state_fpre_stabilises_the_rtac")
+claim("6.3a", "6.3", "Fig. 6.4", "Output-feedback FPRE measuring q, from xhat0 = 0 and P0 = Q0 = I2, "
+      "stabilises the Van der Pol oscillator with A1, A2 and AJ within 2000 steps.", regulation_finds(),
+      test=T6 + "test_6_3_output_feedback_fpre_stabilises_from_a_zero_estimate")
+claim("6.3b", "6.3", "Fig. 6.5", "Over R2 in [0.01, 10] each model traces a tradeoff: Js rises as Jc "
+      "falls.", pareto_finds, test=T6 + "test_6_3_pareto_state_cost_rises_and_control_cost_falls")
+claim("6.4a", "6.4", "Fig. 6.6", "With the cart position alone measured (where the SDRE fails), "
+      "output-feedback FPRE stabilises the RTAC (Fig. 6.6 shows x3 drifting to -10 rad).",
+      _cart_only_finds, verdict="differs",
+      why="the FPRE runs (its difference equations need no detectability) but cannot stabilise: "
+      "at the origin the arm is unobservable from the cart (PBH test), so no observer-based law "
+      "stabilises it to first order; the estimator's Q grows without bound along the arm, the arm "
+      "ends near pi rad and the cart is not within 1 % of its start after 50000 steps; "
+      "docs/examples.md, 6.4",
+      test=T6 + "test_6_4_contrast_cart_only_sdre_fails_and_fpre_runs_but_leaves_the_arm_unregulated")
+claim("6.4b", "6.4", "Fig. 6.7", "With the arm angle measured, output-feedback FPRE stabilises the "
+      "RTAC with every model.", regulation_finds([f"arm/{s}" for s in ch5.RTAC_SDCS],
+                                                 ("x_norm_thesis_horizon",)),
+      test=T6 + "test_6_4_output_feedback_fpre_with_the_arm_measured_stabilises")
+claim("6.4c", "6.4", "Fig. 6.8", "With the cart position and the arm angle measured, output-feedback "
+      "FPRE stabilises the RTAC with every model.",
+      regulation_finds([f"cart+arm/{s}" for s in ch5.RTAC_SDCS], ("x_norm_thesis_horizon",)),
+      test=T6 + "test_6_4_output_feedback_fpre_with_the_arm_measured_stabilises")
+claim("6.4d", "6.4", "p. 99", "With the cart position and the arm angle measured, the Jacobian model "
+      "AJ performs poorly in stabilising the plant.", _jacobian_finds,
+      test=T6 + "test_6_4_the_jacobian_model_has_the_largest_state_cost_with_cart_and_arm_measured")

@@ -76,6 +76,8 @@ from collections.abc import Callable
 import numpy as np
 
 from flightfaux import riccati
+from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, claim
+from flightfaux.apps.examples.ch5 import num, tracking_finds
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant, variant
 from flightfaux.control import (
     InternalModel,
@@ -97,7 +99,7 @@ from flightfaux.stacked import matvec
 from flightfaux.telemetry import plots
 
 #: Command following: max |z| over the last 10 % below this fraction of the command amplitude.
-Z_TOL_FRACTION = 0.05
+Z_TOL_FRACTION = TRACKING_FRACTION
 #: Control and integration step of the continuous Example 6.5 [s].
 VDP_TRACKING_DT_S = 0.01
 #: The beam angle, measured besides yr = q in 6.8 and 6.9 (the C of (6.16)).
@@ -155,12 +157,21 @@ def internal_model_run(plant: PseudoLinearModel, im: InternalModel, R1, R2, x0, 
 
 
 def _tracking_variants(trajs: dict[str, Trajectory], R1x, amplitude: float) -> dict[str, dict]:
-    """summary variants: command following within Z_TOL_FRACTION of the amplitude."""
+    """summary variants: command following within Z_TOL_FRACTION of the amplitude.
+
+    Each also holds ``ln_final_error`` (the natural log of max |z| over the last 10 %, the
+    level the thesis's ln|z| panels show), ``u_peak_late`` (max |u| after the first third of
+    the run, where oscillations of the input show) and ``Jz`` (the sum or integral of z^2).
+    """
     out = {}
     for name, tr in trajs.items():
         weight = 1.0 if tr.discrete else tr.dt  # sum or integral, as Js and Jc
         Jz = None if tr.z is None else float(np.sum(tr.z ** 2)) * weight
-        out[name] = tracking_variant(tr, R1x, Z_TOL_FRACTION * amplitude, Jz=Jz)
+        v = tracking_variant(tr, R1x, Z_TOL_FRACTION * amplitude, Jz=Jz)
+        late = tr.u[len(tr.u) // 3:]
+        v["ln_final_error"] = float(np.log(v["final_error"])) if 0 < v["final_error"] < np.inf else None
+        v["u_peak_late"] = float(np.max(np.abs(late))) if tr.completed and len(late) else None
+        out[name] = v
     return out
 
 
@@ -212,23 +223,31 @@ def example_6_5() -> ExampleOutput:
                "harmonic: g of (6.11) is integrated forward and lags the command; the "
                "periodic error (max ~0.15) does not go to zero, so converged is false",
                "Js: (2.94) with V = H^T R1 H (5.57); Jc: (2.95)"],
-        extra={"dt_s": VDP_TRACKING_DT_S, "z_tol_fraction": Z_TOL_FRACTION})
+        extra={"dt_s": VDP_TRACKING_DT_S, "tolerance": Z_TOL_FRACTION})
 
 
 # ---- Example 6.6: Van der Pol --------------------------------------------------
 
 VDP_IM_X0 = np.array([0.5, 0.5])
 VDP_OMEGA_COMMAND, VDP_OMEGA_DISTURBANCE = 0.01, 0.05  # rad/sample
+#: The frequencies the term mu x1^2 x2 makes when the command is followed exactly: x1 = r holds
+#: Omega1, x2 = r' - d (D1 = [1 0]^T) Omega1 and Omega2, and x1^2 x2 then 3 Omega1 and
+#: Omega2 +- 2 Omega1.  Exact following needs an input with them, which the thesis's internal
+#: model (Omega1, Omega2 only) cannot make.
+VDP_HARMONICS = (3 * VDP_OMEGA_COMMAND, VDP_OMEGA_DISTURBANCE - 2 * VDP_OMEGA_COMMAND,
+                 VDP_OMEGA_DISTURBANCE + 2 * VDP_OMEGA_COMMAND)
 
 
 def vdp_internal_model_run(sdc: str, output_feedback: bool, *, steps: int = 5000,
-                           R2: float = 1e8, mu: float = 0.15) -> Trajectory:
-    """Example 6.6: r_k = sin(0.01 k), d_k = cos(0.05 k), R1 = V1 = I6, V2 = 1, Pa,0 = Pa, Qa,0 = Qa
+                           R2: float = 1e8, mu: float = 0.15, harmonics: bool = False) -> Trajectory:
+    """Example 6.6: r_k = sin(0.01 k), d_k = cos(0.05 k), R1 = V1 = I, V2 = 1, Pa,0 = Pa, Qa,0 = Qa
 
+    ``harmonics`` adds oscillators at VDP_HARMONICS to the internal model (R1 = I12 then);
     ``mu`` other than the thesis's 0.15 serves the linear-limit check of the tests.
     """
     plant = van_der_pol.model(mu=mu).using(sdc).euler(van_der_pol.TS_S)
-    im = in_series(oscillator(VDP_OMEGA_COMMAND), oscillator(VDP_OMEGA_DISTURBANCE))
+    omegas = (VDP_OMEGA_COMMAND, *(VDP_HARMONICS if harmonics else ()), VDP_OMEGA_DISTURBANCE)
+    im = in_series(*(oscillator(w) for w in omegas))
     R1 = np.eye(plant.n + im.n)
     ofb = {"V1": R1, "V2": np.eye(1)} if output_feedback else {}
     return internal_model_run(plant, im, R1, R2, VDP_IM_X0, steps=steps,
@@ -246,14 +265,21 @@ def example_6_6() -> ExampleOutput:
                          _tracking_variants(trajs, np.eye(2), 1.0).items()})
         trajectories.update({f"{sdc} {label}": tr for sdc, tr in trajs.items()})
         figures.update(_figures(trajs, f"Example 6.6, {label} feedback", label))
+    harmonics = {"A1": vdp_internal_model_run("A1", False, harmonics=True)}
+    variants["A1 full-state, harmonics in the internal model"] = _tracking_variants(
+        harmonics, np.eye(2), 1.0)["A1"]
+    trajectories["A1 full-state, harmonics in the internal model"] = harmonics["A1"]
+    figures.update(_figures(harmonics, "Example 6.6, full state, internal model with the "
+                            "harmonics of the nonlinearity", "harmonics"))
     return ExampleOutput(
         variants=variants, figures=figures, trajectories=trajectories,
         notes=["R2 = 1e8: Pa from the DARE solved with weights normalised by R2 "
                "(scipy fails on the unscaled problem)",
-               "z levels off at ~3e-4 (full state) and ~4e-3 (output): harmonics made by "
-               "the nonlinearity are not in the internal model; with mu -> 0 z -> 1e-12",
-               "Js: (2.94) on the plant state (the plant block of R1 = I6)"],
-        extra={"z_tol_fraction": Z_TOL_FRACTION})
+               "z levels off at ~2.6e-4 (ln -8.3, full state) and ~4.4e-3 (ln -5.4, output): "
+               "the exact input holds 3 Omega1 and Omega2 +- 2 Omega1, made by mu x1^2 x2, "
+               "which the internal model lacks; with them added z falls to ~3e-10 (ln -22)",
+               "Js: (2.94) on the plant state (the plant block of R1)"],
+        extra={"tolerance": Z_TOL_FRACTION})
 
 
 # ---- Example 6.7: RTAC ---------------------------------------------------------
@@ -296,8 +322,10 @@ def rtac_internal_model_run(sdc: str, output_feedback: bool, *, amplitude_m: flo
                               P0="identity", Q0="identity", **ofb)
 
 
-#: Horizon of the amplitude/frequency map: half of 6.7's; the points that converge have by then.
-RTAC_MAP_STEPS = 10000
+#: Horizon of the amplitude/frequency map: that of 6.7's runs.
+RTAC_MAP_STEPS = RTAC_STEPS
+#: The map's grid: Fig. 6.15's amplitudes [0.005, 0.12] m and frequencies [0.005, 0.02] rad/sample.
+RTAC_MAP_GRID = (6, 7)
 
 
 def rtac_amplitude_frequency_map(n_amp: int, n_freq: int, *, steps: int = RTAC_MAP_STEPS):
@@ -328,9 +356,8 @@ def rtac_amplitude_frequency_map(n_amp: int, n_freq: int, *, steps: int = RTAC_M
 def example_6_7() -> ExampleOutput:
     variants, figures, trajectories = {}, {}, {}
     R1x = RTAC_R1[:4, :4]
-    for ofb, label, sdcs in ((False, "full-state", ("A1", "A2", "A3", "A4")),
-                             (True, "output", ("A1",))):
-        trajs = {sdc: rtac_internal_model_run(sdc, ofb) for sdc in sdcs}
+    for ofb, label in ((False, "full-state"), (True, "output")):
+        trajs = {sdc: rtac_internal_model_run(sdc, ofb) for sdc in ("A1", "A2", "A3", "A4")}
         variants.update({f"{sdc} {label}": v for sdc, v in
                          _tracking_variants(trajs, R1x, 0.015).items()})
         trajectories.update({f"{sdc} {label}": tr for sdc, tr in trajs.items()})
@@ -340,7 +367,7 @@ def example_6_7() -> ExampleOutput:
     trajectories["A1 full-state a=0.005"] = feasible["A1"]
     figures.update(_figures(feasible, "Example 6.7, full-state feedback, a = 0.005 m", "feasible"))
 
-    amps, omegas, ok, metrics = rtac_amplitude_frequency_map(3, 4)
+    amps, omegas, ok, metrics = rtac_amplitude_frequency_map(*RTAC_MAP_GRID)
     W, A = np.meshgrid(omegas, amps)
     figures["amplitude_frequency"] = plots.outcome_grid(
         W * 1e3, A, ok, "Example 6.7 (Fig. 6.15): output feedback, SDC A1",
@@ -351,16 +378,13 @@ def example_6_7() -> ExampleOutput:
         notes=[f"a = 0.015 m at 7 rad/s against 0.1 N needs a fundamental of sin(theta) of "
                f"{rtac_arm_demand(0.015, w, 0.1j):.2f} > 4/pi: unattainable, and no SDC follows it",
                f"a = 0.005 m needs {rtac_arm_demand(0.005, w, 0.1j):.2f}: z falls steadily but "
-               "is not within 5 % after 20000 samples (R1 weighs the internal model by 1e-3)",
-               "output feedback shown for A1 only, to keep the run short",
-               f"amplitude/frequency map: coarse 3 x 4 grid, x0 = 0, d = 0, {RTAC_MAP_STEPS} "
-               "samples; every point whose arm demand exceeds 4/pi fails; near the natural "
-               "frequency (0.0095 rad/sample) 0.0625 m is followed, elsewhere not even "
-               "0.005 m within the horizon",
+               "is not within 1 % after 20000 samples (R1 weighs the internal model by 1e-3)",
+               f"amplitude/frequency map: {RTAC_MAP_GRID[0]} x {RTAC_MAP_GRID[1]} grid, x0 = 0, "
+               f"d = 0, {RTAC_MAP_STEPS} samples; every point whose arm demand exceeds 4/pi fails",
                "Js: (2.94) on the plant state (plant block of R1)"],
         extra={"amplitude_frequency_map": {"amplitudes_m": amps, "omegas_rad_per_sample": omegas,
                                            "converged": ok, **metrics},
-               "z_tol_fraction": Z_TOL_FRACTION})
+               "tolerance": Z_TOL_FRACTION})
 
 
 # ---- Examples 6.8, 6.9: ball and beam -------------------------------------------
@@ -368,6 +392,7 @@ def example_6_7() -> ExampleOutput:
 BB_R1 = np.diag([1.0, 1e2, 1e2, 1e4, 0.1, 0.1])
 BB_V1, BB_V2 = np.diag([1.0] * 4 + [1e4] * 2), np.eye(2)
 BB_STEPS = 15000
+BB_SDCS = ("A1", "A2", "A3", "A4", "A5", "A6")
 BB_AMPLITUDE_M = 0.1
 TRIANGLE_PERIOD_SAMPLES = 6000
 
@@ -405,33 +430,47 @@ def ball_beam_run(sdc: str, output_feedback: bool, *, R2: float = 1e4, omega: fl
 @example("6.8", "Internal-model-based FPRE control of the ball and beam")
 def example_6_8() -> ExampleOutput:
     R1x = BB_R1[:4, :4]
-    groups = {
-        "R2=1e4 full-state": {s: ball_beam_run(s, False) for s in
-                              ("A1", "A2", "A3", "A4", "A5", "A6")},
-        "R2=1e4 output": {"A1": ball_beam_run("A1", True)},
-        "R2=1e5 full-state": {"A4": ball_beam_run("A4", False, R2=1e5)},
-        "Omega=0.005 R2=1 output": {"A1": ball_beam_run("A1", True, R2=1.0, omega=0.005)},
-        "triangle output": {"A1": ball_beam_run("A1", True, R2=1.0, command="triangle")},
-    }
+    settings = {"R2=1e4": {"R2": 1e4}, "R2=1e5": {"R2": 1e5},
+                "Omega=0.005 R2=1": {"R2": 1.0, "omega": 0.005}}
+    groups = {f"{name} {label}": {s: ball_beam_run(s, ofb, **kw) for s in BB_SDCS}
+              for name, kw in settings.items()
+              for ofb, label in ((False, "full-state"), (True, "output"))}
+    groups["triangle output"] = {"A1": ball_beam_run("A1", True, R2=1.0, command="triangle")}
     variants, figures, trajectories = {}, {}, {}
     for group, trajs in groups.items():
         for sdc, v in _tracking_variants(trajs, R1x, BB_AMPLITUDE_M).items():
             variants[f"{sdc} {group}"] = v
             trajectories[f"{sdc} {group}"] = trajs[sdc]
         figures.update(_figures(trajs, f"Example 6.8, {group}", group))
-    u_peak = {name: float(np.max(np.abs(tr.u[len(tr.u) // 3:])))
-              for name, tr in trajectories.items()}
     return ExampleOutput(
         variants=variants, figures=figures, trajectories=trajectories,
         notes=["the thesis's C = [0 0 1 0] is the beam angle measured besides yr = q (6.16)",
                "d enters q'' directly (D1 = [0 1 0 0]^T), so its amplitude 0.2 is in m/s^2",
-               "z levels off (~1e-4 full state, ~2e-3 output): harmonics of the "
-               "nonlinearity; the residual falls like the amplitude to the fourth power",
+               "z levels off (~7e-5 full state, ~1e-3 output, ln -9.6 and -6.9): odd harmonics "
+               "of Omega made by the nonlinearity are not in the internal model; the "
+               "residual falls like the amplitude to the fourth power",
                "R2 = 1e4: A4-A6 show bursts of large control; R2 = 1e5 removes them",
-               "to keep the run short: output feedback and the Omega = 0.005 case for A1 only, "
-               "R2 = 1e5 for A4 only; triangle period 6000 samples (not given)",
+               "triangle period 6000 samples (not given)",
                "Js: (2.94) on the plant state (plant block of R1)"],
-        extra={"u_peak_after_first_third": u_peak, "z_tol_fraction": Z_TOL_FRACTION})
+        extra={"tolerance": Z_TOL_FRACTION})
+
+
+def first_stabilising_step(Pa0, max_steps: int = 5000) -> int | None:
+    """The first k at which (3.44) with Pa,k of (3.45) from ``Pa0`` stabilises Aa(x0), Ba(x0).
+
+    Example 6.9's augmented ball and beam (SDC A1, Omega = 0.001, R2 = 1e4) frozen at x0:
+    how long the FPRE needs before its gain could hold the plant at all.  None if it never
+    does within ``max_steps``.
+    """
+    plant = ball_beam.model().using("A1").euler(ball_beam.TS_S)
+    Aa, Ba = augmented(plant.A(ball_beam.X0), plant.B(ball_beam.X0), plant.H, oscillator(0.001))
+    P = np.asarray(Pa0, dtype=float)
+    for k in range(max_steps):
+        K = riccati.discrete_gain(P, Aa, Ba, 1e4 * np.eye(1))
+        if np.max(np.abs(np.linalg.eigvals(Aa + Ba @ K))) < 1.0:
+            return k
+        P = riccati.fpre_discrete_step(P, Aa, Ba, BB_R1, 1e4 * np.eye(1))
+    return None
 
 
 @example("6.9", "Ball and beam: FPRE from Pa,0 = I against Pa,0 = Pa")
@@ -444,20 +483,41 @@ def example_6_9() -> ExampleOutput:
         trajectories=trajs,
         notes=["Example 6.8's harmonic case (Omega = 0.001, R2 = 1e4), output feedback, "
                "Qa,0 = Qa for both",
-               "Pa,0 = I diverges within 0.35 s: at x0 the plant has a real pole at +21 rad/s "
-               "and the FPRE started from I builds up its gain too slowly (thesis: both "
-               "converge at the same rate)",
+               "Pa,0 = I diverges within 0.35 s: at x0 the SDC A1 has a real pole at +20.9 rad/s "
+               "(1.021 a sample), and (3.45) from I at Aa(x0), Ba(x0) first gives a "
+               "stabilising gain at k = 508 (thesis: both converge at the same rate)",
                "Js: (2.94) on the plant state (plant block of R1)"],
-        extra={"z_tol_fraction": Z_TOL_FRACTION})
+        extra={"tolerance": Z_TOL_FRACTION,
+               "first_stabilising_step_from_identity": first_stabilising_step(np.eye(6))})
 
 
 # ---- Examples 6.10, 6.11: domains of attraction ---------------------------------
 
 VDP_DOA_STEPS = 1000
-VDP_DOA_Z_TOL = 1e-3  # the integrator rejects steps exactly: demand 0.1 % of the unit step
-BB_DOA_STEPS = 10000
-BB_DOA_X_TOL = 0.05  # m, m/s, rad, rad/s: from starts up to 60 m, the decay is well under way
+VDP_DOA_Z_TOL = TRACKING_FRACTION  # of the unit step command
+#: 20000 samples: starts far out on the beam (60 m) need ~15000 to come to rest.
+BB_DOA_STEPS = 20000
+#: Fig. 6.26's starts: x1,0 in (0, 60] m every 5 m (x1,0 = 0 left out, as the thesis does),
+#: x2,0 in [-15, 5] m/s every 2.5 m/s.
+BB_DOA_GRID = (12, 9)
 BB_DOA_R1, BB_DOA_R2 = np.diag([1e2, 1e3, 1e3, 1e3]), 1e3
+
+
+def ball_beam_doa_axes(n1: int, n2: int) -> tuple[np.ndarray, np.ndarray]:
+    """Example 6.11's x1,0 (n1 values in (0, 60] m, 0 excluded) and x2,0 (n2 in [-15, 5] m/s)."""
+    return np.linspace(60.0 / n1, 60.0, n1), np.linspace(-15.0, 5.0, n2)
+
+
+def ball_beam_doa_variant(tr: Trajectory) -> dict:
+    """A ball-and-beam start judged as a regulator: ||x_N|| below REGULATION_FRACTION of ||x0||.
+
+    Also ``theta_max_rad``, the largest |beam angle| of the run (the thesis: inside (-pi/2, pi/2)
+    wherever the state converges) and the ``tolerance``.
+    """
+    tol = REGULATION_FRACTION * float(np.linalg.norm(tr.x[0]))
+    err = tr.final_state_norm() if tr.completed else float("inf")
+    return variant(tr, BB_DOA_R1, converged=err < tol, final_error=err, tolerance=tol,
+                   theta_max_rad=float(np.max(np.abs(tr.x[:, 2]))))
 
 
 def vdp_doa_run(x0, steps: int = VDP_DOA_STEPS) -> Trajectory | list[Trajectory]:
@@ -510,45 +570,50 @@ def batch_runs(run: Callable[..., list[Trajectory]], x0s, *args) -> list[Traject
         return [run(x0, *args) for x0 in x0s]
 
 
-def domain_of_attraction(example_id: str, grid_n: int, *, feedback: str = "output",
+def domain_of_attraction(example_id: str, grid: int | tuple[int, int], *, feedback: str = "output",
                          steps: int | None = None):
-    """Examples 6.10 / 6.11: which initial states on a grid_n x grid_n grid converge.
+    """Examples 6.10 / 6.11: which initial states on a grid converge.
 
+    ``grid`` is n (n x n) or (n1, n2) values of (x1,0, x2,0).
     "6.10": Van der Pol, x0 in [-10, 10]^2, output feedback of ``vdp_doa_run``;
     converged = max |z| over the last 10 % < VDP_DOA_Z_TOL.
-    "6.11": ball and beam, x1,0 in [0, 60] m, x2,0 in [-15, 5] m/s, theta = thetadot = 0,
-    ``feedback`` "full-state" or "output" (q and theta measured);
-    converged = ||x_final|| < BB_DOA_X_TOL.
+    "6.11": ball and beam on :func:`ball_beam_doa_axes`, theta = thetadot = 0, ``feedback``
+    "full-state" or "output" (q and theta measured); judged by :func:`ball_beam_doa_variant`.
     ``steps`` overrides the horizon (VDP_DOA_STEPS, BB_DOA_STEPS).  The starts run as one
     batch (:func:`batch_runs`).
-    Returns (X1, X2, converged, metrics) with metrics "final_error" (grid) and
-    "paths" (the (x1, x2) path of each run, every 10th sample).
+    Returns (X1, X2, converged, metrics) with metrics "final_error" (grid), "theta_max_rad"
+    (grid, 6.11 only) and "paths" (the (x1, x2) path of each run, every 10th sample).
     """
+    n1, n2 = (grid, grid) if isinstance(grid, int) else grid
     if example_id == "6.10":
-        x1, x2 = np.linspace(-10, 10, grid_n), np.linspace(-10, 10, grid_n)
+        x1, x2 = np.linspace(-10, 10, n1), np.linspace(-10, 10, n2)
     elif example_id == "6.11":
         if feedback not in ("full-state", "output"):
             raise ValueError(f"6.11 feedback must be 'full-state' or 'output', got {feedback!r}")
-        x1, x2 = np.linspace(0, 60, grid_n), np.linspace(-15, 5, grid_n)
+        x1, x2 = ball_beam_doa_axes(n1, n2)
     else:
         raise ValueError(f"domain of attraction is defined for '6.10' and '6.11', "
                          f"not {example_id!r}")
     X1, X2 = np.meshgrid(x1, x2)
-    converged = np.zeros(X1.shape, dtype=bool)
-    final_error = np.full(X1.shape, np.inf)
     starts = np.column_stack([X1.ravel(), X2.ravel()])  # row by row, as np.ndindex
+    metrics = {}
     if example_id == "6.10":
         runs = batch_runs(vdp_doa_run, starts, steps or VDP_DOA_STEPS)
         judged = [tracking_variant(tr, np.eye(2), VDP_DOA_Z_TOL) for tr in runs]
     else:
         runs = batch_runs(ball_beam_doa_run, np.pad(starts, ((0, 0), (0, 2))), feedback,
                           steps or BB_DOA_STEPS)
-        judged = [variant(tr, np.eye(4), converged=tr.final_state_norm() < BB_DOA_X_TOL,
-                          final_error=tr.final_state_norm()) for tr in runs]
-    for idx, v in zip(np.ndindex(X1.shape), judged, strict=True):
-        converged[idx], final_error[idx] = v["converged"], v["final_error"]
-    paths = [tr.x[::10, :2] for tr in runs]
-    return X1, X2, converged, {"final_error": final_error, "paths": paths}
+        judged = [ball_beam_doa_variant(tr) for tr in runs]
+        metrics["theta_max_rad"] = np.array([v["theta_max_rad"] for v in judged]).reshape(X1.shape)
+    converged = np.array([v["converged"] for v in judged]).reshape(X1.shape)
+    metrics["final_error"] = np.array([v["final_error"] for v in judged]).reshape(X1.shape)
+    metrics["paths"] = [tr.x[::10, :2] for tr in runs]
+    return X1, X2, converged, metrics
+
+
+def _grid_variant(ok: np.ndarray, final_error: np.ndarray) -> dict:
+    return {"converged": bool(ok.all()), "final_error": float(np.max(final_error)),
+            "Js": float("nan"), "Jc": float("nan"), "fraction_converged": float(ok.mean())}
 
 
 @example("6.10", "Domain of attraction of the Van der Pol oscillator under output feedback")
@@ -556,48 +621,207 @@ def example_6_10(grid_n: int = 7) -> ExampleOutput:
     X1, X2, ok, metrics = domain_of_attraction("6.10", grid_n)
     fig = plots.outcome_grid(X1, X2, ok, "Example 6.10: initial states (o converged, x not)",
                              "q", "qdot_per_s", paths=metrics["paths"])
+    ends = np.array([path[-1] for path in metrics["paths"]])
     return ExampleOutput(
-        variants={"output": {"converged": bool(ok.all()),
-                             "final_error": float(np.max(metrics["final_error"])),
-                             "Js": float("nan"), "Jc": float("nan"),
-                             "fraction_converged": float(ok.mean())}},
+        variants={"output": _grid_variant(ok, metrics["final_error"])},
         figures={"domain_of_attraction": fig},
         notes=[f"{grid_n} x {grid_n} grid of [-10, 10]^2, {VDP_DOA_STEPS} samples each",
                "weights of Example 5.3 (R1 = 10 I3, R2 = 1, V1 = I3, V2 = 0.1), integrator "
                "internal model, SDC A1, r = d = 1 from k = 0 (the thesis gives no times)",
                "the unmatched disturbance forces x2 -> -d: the state goes to [1, -1]",
                "Js, Jc are not defined for a grid of runs (NaN)"],
-        extra={"converged_grid": ok, "final_error_grid": metrics["final_error"]})
+        extra={"converged_grid": ok, "final_error_grid": metrics["final_error"],
+               "tolerance": VDP_DOA_Z_TOL, "end_state_mean": ends.mean(axis=0),
+               "end_state_spread": np.ptp(ends, axis=0)})
+
+
+#: Example 6.11's starts with the ball position alone measured: x1,0 in (0, 60] m, x2,0 = 0.
+BB_POSITION_STARTS_M = (10.0, 20.0, 30.0, 40.0, 50.0, 60.0)
 
 
 @example("6.11", "Domain of attraction of the ball and beam")
-def example_6_11(grid_n: int = 3) -> ExampleOutput:
+def example_6_11(grid: tuple[int, int] = BB_DOA_GRID) -> ExampleOutput:
     variants, figures, extra = {}, {}, {}
     for feedback in ("full-state", "output"):
-        X1, X2, ok, metrics = domain_of_attraction("6.11", grid_n, feedback=feedback)
+        X1, X2, ok, metrics = domain_of_attraction("6.11", grid, feedback=feedback)
         figures[f"domain_{feedback}"] = plots.outcome_grid(
-            X1, X2, ok, f"Example 6.11, {feedback} feedback", "x1,0 (m)", "x2,0 (m/s)")
-        variants[feedback] = {"converged": bool(ok.all()),
-                              "final_error": float(np.max(metrics["final_error"])),
-                              "Js": float("nan"), "Jc": float("nan"),
-                              "fraction_converged": float(ok.mean())}
+            X1, X2, ok, f"Example 6.11 (Fig. 6.26), {feedback} feedback", "x1,0 (m)", "x2,0 (m/s)")
+        variants[feedback] = {**_grid_variant(ok, metrics["final_error"]),
+                              "theta_max_converged_rad": float(np.max(
+                                  metrics["theta_max_rad"][ok], initial=0.0))}
         extra[f"converged_grid_{feedback}"] = ok
         extra[f"final_error_grid_{feedback}"] = metrics["final_error"]
-    position = {f"x1,0={x1:g}": ball_beam_doa_run([x1, 0.0, 0.0, 0.0], "position")
-                for x1 in np.linspace(20, 60, 3)}
-    for name, tr in position.items():
-        variants[f"position-only {name}"] = variant(
-            tr, BB_DOA_R1, converged=tr.final_state_norm() < BB_DOA_X_TOL,
-            final_error=tr.final_state_norm())
-    figures["position_only_phase"] = plots.phase(position, "Example 6.11, q measured only")
+    extra["x1_0_m"], extra["x2_0_mps"] = ball_beam_doa_axes(*grid)
+    position = batch_runs(ball_beam_doa_run, [[x1, 0.0, 0.0, 0.0] for x1 in BB_POSITION_STARTS_M],
+                          "position", BB_DOA_STEPS)
+    for x1, tr in zip(BB_POSITION_STARTS_M, position, strict=True):
+        variants[f"position-only x1,0={x1:g}"] = ball_beam_doa_variant(tr)
+    figures["position_only_phase"] = plots.phase(
+        {f"x1,0={x1:g}": tr for x1, tr in zip(BB_POSITION_STARTS_M, position, strict=True)},
+        "Example 6.11 (Fig. 6.29), q measured only")
     return ExampleOutput(
         variants=variants, figures=figures,
-        notes=[f"{grid_n} x {grid_n} grid, {BB_DOA_STEPS} samples each: coarse, to keep the "
-               "run short",
-               "position only: x1,0 in {20, 40, 60} m, x2,0 = 0, V2 = 100",
-               f"converged: ||x_final|| < {BB_DOA_X_TOL}",
+        notes=[f"{grid[0]} x {grid[1]} grid: x1,0 every {60 / grid[0]:g} m in (0, 60], x2,0 "
+               f"every {20 / (grid[1] - 1):g} m/s in [-15, 5]; {BB_DOA_STEPS} samples each",
+               f"position only: x1,0 in {BB_POSITION_STARTS_M} m, x2,0 = 0, V2 = 100",
+               f"converged: ||x_N|| < {REGULATION_FRACTION:g} ||x0||",
                "runs whose state leaves |x| < 1e3 are ended early as diverged",
                "Pa,0, Qa,0: the DARE at the controller's first point (not given in the thesis)",
                "SDC A1 (not given in the thesis)",
                "Js, Jc of the grids are not defined (NaN); the position-only runs carry theirs"],
         extra=extra)
+
+
+# ---- the thesis's claims (flightfaux.apps.claims) ------------------------------------
+
+def _levels_finds(labels=None):
+    """``finds`` of an ln|z| claim: each run's max |z| over its last 10 % and its natural log."""
+    def finds(summary: dict) -> str:
+        v = summary["variants"]
+        return "; ".join(f"{k}: max|z| {num(v[k]['final_error'])} (ln {num(v[k]['ln_final_error'])})"
+                         for k in labels or v)
+    return finds
+
+
+def _input_finds(group: str):
+    def finds(summary: dict) -> str:
+        v = summary["variants"]
+        return f"{group}: " + "; ".join(
+            f"{k.split()[0]}: max|u| after the first third {num(e['u_peak_late'])}, max|z| "
+            f"{num(e['final_error'])}" for k, e in v.items() if k.endswith(f" {group}"))
+    return finds
+
+
+def _map_finds(summary: dict) -> str:
+    m = summary["amplitude_frequency_map"]
+    ok, amps = np.array(m["converged"], dtype=bool), np.array(m["amplitudes_m"])
+    err = np.array(m["final_error_m"], dtype=float) / amps[:, None]
+    cols = []
+    for j, om in enumerate(m["omegas_rad_per_sample"]):
+        best = amps[ok[:, j]].max() if ok[:, j].any() else None
+        cols.append(f"{om * 1e3:.1f}e-3: largest followed {num(best)} m, "
+                    f"least max|z|/a {num(float(np.min(err[:, j])))}")
+    return f"{int(ok.sum())}/{ok.size} points followed; " + "; ".join(cols)
+
+
+def _initial_condition_finds(summary: dict) -> str:
+    v = summary["variants"]
+    return (f"Pa0=I: {v['Pa0=I']['failure'] or 'completed'}; Pa0=Pa: max|z| "
+            f"{num(v['Pa0=Pa']['final_error'])} ({'converged' if v['Pa0=Pa']['converged'] else 'NOT converged'}); "
+            f"(3.45) from I first stabilises Aa(x0), Ba(x0) at k = "
+            f"{summary['first_stabilising_step_from_identity']}")
+
+
+def _vdp_doa_finds(summary: dict) -> str:
+    v = summary["variants"]["output"]
+    return (f"{num(100 * v['fraction_converged'])} % of the starts converge (worst max|z| "
+            f"{num(v['final_error'])}); the states end at {np.round(summary['end_state_mean'], 4).tolist()} "
+            f"(spread {num(float(np.max(summary['end_state_spread'])))})")
+
+
+def _bb_grid_finds(summary: dict) -> str:
+    v = summary["variants"]
+    x1 = summary["x1_0_m"]
+    return (f"{len(x1)} x {len(summary['x2_0_mps'])} starts, x1,0 {num(x1[0])}-{num(x1[-1])} m: " + "; ".join(
+        f"{fb}: {num(100 * v[fb]['fraction_converged'])} % converge, largest |theta| of a converging "
+        f"run {num(v[fb]['theta_max_converged_rad'])} rad" for fb in ("full-state", "output")))
+
+
+def _bb_position_finds(summary: dict) -> str:
+    v = summary["variants"]
+    return "; ".join(f"{k.split()[-1]}: ||x_N|| {num(e['final_error'])} "
+                     f"({'converged' if e['converged'] else 'NOT converged'})"
+                     for k, e in v.items() if k.startswith("position-only"))
+
+
+T = "tests/examples/test_ch6_tracking.py::"
+claim("6.5a", "6.5", "Fig. 6.9", "Tracking FPRE from P(0) = I2, g(0) = 0 follows a unit step command "
+      "and rejects a unit step disturbance.", tracking_finds,
+      test=T + "test_6_5_step_settles_at_the_static_offset_of_the_tracking_law")
+claim("6.5b", "6.5", "Fig. 6.10", "Tracking FPRE follows r = sin(0.5 t) against d = 0.1 cos(5 t).",
+      tracking_finds, verdict="differs",
+      why="g of (6.11) is integrated forward, so it lags a moving command: the error is periodic "
+      "(two successive periods agree within 2 %) and larger than the SDRE's of the same law "
+      "(5.5b, itself 7 %), about 15 % of the amplitude; docs/examples.md, 6.5",
+      test=T + "test_6_5_harmonic_error_is_periodic_and_larger_than_the_sdre_laws")
+claim("6.6a", "6.6", "Figs. 6.11, 6.12", "Internal-model FPRE (Omega1 = 0.01, Omega2 = 0.05 rad/sample) "
+      "follows r = sin(0.01 k) against d = cos(0.05 k) with A1 and A2, full state and output feedback.",
+      tracking_finds, test=T + "test_6_6_with_mu_0_15_z_falls_by_orders_then_levels_off")
+claim("6.6b", "6.6", "Figs. 6.11, 6.12", "ln|z| falls to about -20 under full state (|z| ~ 2e-9) and "
+      "about -15 under output feedback.", _levels_finds(), verdict="differs",
+      why="exact following (x1 = r, x2 = r' - d) needs an input with 3 Omega1 and Omega2 +- 2 Omega1, "
+      "made by mu x1^2 x2 (its Fourier coefficients computed directly from (5.26)), which an "
+      "internal model of Omega1, Omega2 cannot generate: z levels off at 2.6e-4 (ln -8.3); with "
+      "those three frequencies added to the internal model z falls to ~3e-10 (ln -22), the "
+      "thesis's level; docs/examples.md, 6.6",
+      test=T + "test_6_6_the_level_of_z_is_set_by_the_harmonics_missing_from_the_internal_model")
+claim("6.7a", "6.7", "Figs. 6.13, 6.14", "Internal-model FPRE makes the cart follow r = 0.015 sin(0.007 k) m "
+      "against d = 0.1 cos(0.007 k) N with every SDC A1-A4, full state and output feedback "
+      "(ln|z| down to -20).", _levels_finds(), verdict="differs",
+      why="from (5.31) the cart force the arm must make needs a fundamental of sin(theta) of "
+      "|(k - (M + m) w^2 + j b w) a - d| / (m e w^2) = 1.41, above the 4/pi any signal bounded "
+      "by 1 has (formula checked against the equations of motion): no bounded arm motion follows "
+      "this command; docs/examples.md, 6.7",
+      test=T + "test_6_7_the_thesis_command_is_unattainable_and_the_map_marks_it")
+claim("6.7b", "6.7", "p. 105", "The inputs of A1 and A2 oscillate with larger magnitudes than those "
+      "of A3 and A4.", _input_finds("full-state"),
+      test=T + "test_6_7_inputs_of_A1_A2_oscillate_more_than_those_of_A3_A4")
+claim("6.7c", "6.7", "Fig. 6.15", "Without a disturbance, commands near the RTAC's natural frequency "
+      "are followed at larger amplitudes than elsewhere in [0.005, 0.02] rad/sample.", _map_finds,
+      test=T + "test_6_7_near_the_natural_frequency_larger_amplitudes_are_followed")
+claim("6.8a", "6.8", "Figs. 6.17, 6.18", "With R2 = 1e4, A1-A3 perform alike and A4-A6 show "
+      "high-frequency oscillations.", _input_finds("R2=1e4 full-state"),
+      test=T + "test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it")
+claim("6.8b", "6.8", "Figs. 6.19, 6.20", "With R2 = 1e5 the oscillations are gone and all six SDCs "
+      "respond alike.", _input_finds("R2=1e5 full-state"),
+      test=T + "test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it")
+claim("6.8c", "6.8", "Fig. 6.21", "At Omega = 0.005 rad/sample with R2 = 1 all six SDCs follow the "
+      "command, full state and output feedback.", _levels_finds(
+          [f"A{i} Omega=0.005 R2=1 {fb}" for fb in ("full-state", "output") for i in range(1, 7)]),
+      test=T + "test_6_8_output_feedback_follows_the_command")
+claim("6.8d", "6.8", "Fig. 6.22", "With the double integrator (3.56) output feedback follows a "
+      "triangular command of 0.1 m.", _levels_finds(["A1 triangle output"]), verdict="differs",
+      why="the double integrator models a ramp, not its reversals: between corners z falls, each "
+      "slope reversal kicks it back to ~0.02 m (the test measures both), so max|z| over the "
+      "last 10 % is not within 1 % of 0.1 m; docs/examples.md, 6.8",
+      test=T + "test_6_8_triangle_is_followed_between_corners_and_kicked_at_each")
+claim("6.8e", "6.8", "Figs. 6.17-6.20", "ln|z| falls to about -30 under full state and -20 under "
+      "output feedback.", _levels_finds(["A1 R2=1e4 full-state", "A1 R2=1e4 output"]),
+      verdict="differs",
+      why="the input that makes x1 = 0.1 sin(0.001 k) exactly holds odd harmonics 3 Omega, 5 Omega "
+      "(from sin x3 and x1 x4^2; computed directly from (6.19)-(6.22)) that the internal model "
+      "of Omega cannot make; the residual falls like the fourth power of the amplitude (tested), "
+      "not a precision floor; 6.6b shows the same with the missing harmonics added; "
+      "docs/examples.md, 6.8",
+      test=T + "test_6_8_the_residual_is_a_nonlinear_effect")
+claim("6.9a", "6.9", "Figs. 6.23, 6.24", "The transient from Pa,0 = Pa is better than from Pa,0 = I.",
+      _initial_condition_finds,
+      test=T + "test_6_9_from_identity_the_fpre_gain_stabilises_only_after_the_state_has_diverged")
+claim("6.9b", "6.9", "p. 111", "The rate of convergence is the same from Pa,0 = I and Pa,0 = Pa.",
+      _initial_condition_finds, verdict="differs",
+      why="A1(x0) has a real pole at +20.9 rad/s (1.021 a sample); (3.45) from I at the frozen "
+      "Aa(x0), Ba(x0) (a plain loop, independent of the controller) first gives a stabilising "
+      "gain at k = 508, and the run from I diverges at 0.35 s, before it; Fig. 6.23 (x1 up to "
+      "0.5 m) must come from a setting the text does not give; docs/examples.md, 6.9",
+      test=T + "test_6_9_from_identity_the_fpre_gain_stabilises_only_after_the_state_has_diverged")
+claim("6.10a", "6.10", "Fig. 6.25", "Every start in [-10, 10]^2 converges: zero asymptotic "
+      "command-following error.", _vdp_doa_finds,
+      test=T + "test_6_10_every_initial_state_converges_to_zero_error_at_1_minus_1")
+claim("6.10b", "6.10", "p. 113", "The trajectories converge to [1 0]^T.", _vdp_doa_finds,
+      verdict="inconsistent",
+      why="with the unmatched disturbance D1 = [1 0]^T of (5.62) that 6.10 keeps, x1' = x2 + d, so "
+      "at rest x2 = -d = -1: zero error means [1, -1], not [1, 0] (which holds only for d = 0); "
+      "docs/examples.md, 6.10",
+      test=T + "test_6_10_every_initial_state_converges_to_zero_error_at_1_minus_1")
+claim("6.11a", "6.11", "Fig. 6.26", "Over x1,0 in (0, 60] m, x2,0 in [-15, 5] m/s some starts converge "
+      "under full state and under output feedback ([q, theta]) and some do not.", _bb_grid_finds,
+      test=T + "test_6_11_some_starts_converge_and_one_turns_the_beam_past_a_quarter_turn")
+claim("6.11b", "6.11", "p. 114", "Wherever the state converges the beam angle stays in (-pi/2, pi/2).",
+      _bb_grid_finds, verdict="differs",
+      why="a counterexample: from (40 m, -12.5 m/s) under full state the beam reaches 1.78 rad and "
+      "the state still comes to rest (1.9e-8); (6.19)-(6.22) put no bound at pi/2 on theta (past it "
+      "gravity pushes the ball back the other way); docs/examples.md, 6.11",
+      test=T + "test_6_11_some_starts_converge_and_one_turns_the_beam_past_a_quarter_turn")
+claim("6.11c", "6.11", "Fig. 6.29", "With the ball position alone measured every start x1,0 in (0, 60] m "
+      "(x2,0 = 0) converges.", _bb_position_finds,
+      test=T + "test_6_11_position_only_starts_converge_far_out_on_the_beam")
