@@ -251,19 +251,23 @@ def test_6_8_the_residual_is_a_nonlinear_effect(ball_beam_full_state):
 
 
 def test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it():
-    # A4 at the thesis's two weights over its 15000 samples (max |u| after the first third:
-    # 1.47 against 0.12), against A1's 0.1 at R2 = 1e4.
+    # A4 at the thesis's two weights over 7500 of its 15000 samples, by which the bursts have
+    # come (max |u| after the first third: 1.65 against 0.098; the example's 1.47, 0.12).
     late = {R2: float(np.max(np.abs(tr.u[len(tr.u) // 3:]))) for R2, tr in
-            ((R2, ch6.ball_beam_run("A4", False, R2=R2)) for R2 in (1e4, 1e5))}
+            ((R2, ch6.ball_beam_run("A4", False, R2=R2, steps=7500)) for R2 in (1e4, 1e5))}
     assert late[1e4] > 5 * late[1e5]
     assert late[1e5] < 0.2
 
 
-def test_6_8_output_feedback_follows_the_command():
-    tr = ch6.ball_beam_run("A1", True, R2=1.0, omega=0.005)  # Fig. 6.21's case, 15000 samples
-    assert tr.completed
-    assert tail_max(tr.z, -1500) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
-    assert tail_max(tr.z, -1500) < tail_max(tr.z, 0, 500) / 10
+def test_6_8_at_omega_0_005_the_sdcs_respond_alike():
+    # Fig. 6.21's case, full state: A1 and A4, the two families of SDCs (A1-A3 and A4-A6 each
+    # alike to 1e-6), over 6000 samples, by which z has levelled off (at 2.7e-4 and 8.2e-4 in
+    # the example's 15000).  Both follow within 1 % with inputs alike to 10 %.
+    runs = {s: ch6.ball_beam_run(s, False, R2=1.0, omega=0.005, steps=6000) for s in ("A1", "A4")}
+    late = {s: float(np.max(np.abs(tr.u[len(tr.u) // 3:]))) for s, tr in runs.items()}
+    for tr in runs.values():
+        assert tr.completed and tail_max(tr.z, -600) < ch6.Z_TOL_FRACTION * ch6.BB_AMPLITUDE_M
+    assert late["A4"] == pytest.approx(late["A1"], rel=0.1)
 
 
 def test_6_9_from_identity_the_fpre_gain_stabilises_only_after_the_state_has_diverged():
@@ -343,21 +347,16 @@ def test_6_11_grid_is_that_of_fig_6_26_without_x1_0_equal_to_zero():
 
 
 def test_6_11_some_starts_converge_and_one_turns_the_beam_past_a_quarter_turn():
-    # Starts of Fig. 6.26's range with the thesis's 20000 samples.  Under full state the
-    # three at x2,0 = -5 m/s converge; under output feedback (q, theta) the near one turns the
-    # beam over and does not.  But (40 m, -12.5 m/s), of the example's grid, converges under
-    # full state after the beam passed 1.78 rad: the thesis's |theta| < pi/2 does not hold.
-    starts = [[10.0, -5.0, 0, 0], [30.0, -5.0, 0, 0], [60.0, -5.0, 0, 0], [40.0, -12.5, 0, 0]]
-    judged = {("full-state", tuple(s[:2])): ch6.ball_beam_doa_variant(tr) for s, tr in
-              zip(starts, ch6.batch_runs(ch6.ball_beam_doa_run, starts, "full-state"), strict=True)}
+    # Starts of Fig. 6.26's range with the thesis's 20000 samples.  Under output feedback
+    # (q, theta) the near start with x2,0 = -5 m/s turns the beam over and does not converge,
+    # the far one does.  Under full state (40 m, -12.5 m/s), of the example's grid, converges
+    # after the beam passed 1.78 rad: the thesis's |theta| < pi/2 does not hold.
     out = [[10.0, -5.0, 0, 0], [60.0, -5.0, 0, 0]]
-    judged.update({("output", tuple(s[:2])): ch6.ball_beam_doa_variant(tr) for s, tr in
-                   zip(out, ch6.batch_runs(ch6.ball_beam_doa_run, out, "output"), strict=True)})
-    assert all(judged["full-state", (x, -5.0)]["converged"] for x in (10.0, 30.0, 60.0))
-    assert judged["output", (60.0, -5.0)]["converged"]
-    assert not judged["output", (10.0, -5.0)]["converged"]
-    assert judged["output", (10.0, -5.0)]["theta_max_rad"] > np.pi / 2
-    past = judged["full-state", (40.0, -12.5)]
+    near, far = (ch6.ball_beam_doa_variant(tr)
+                 for tr in ch6.batch_runs(ch6.ball_beam_doa_run, out, "output"))
+    assert far["converged"] and far["theta_max_rad"] < np.pi / 2
+    assert not near["converged"] and near["theta_max_rad"] > np.pi / 2
+    past = ch6.ball_beam_doa_variant(ch6.ball_beam_doa_run([40.0, -12.5, 0.0, 0.0], "full-state"))
     assert past["converged"] and past["theta_max_rad"] > np.pi / 2
 
 

@@ -109,7 +109,13 @@ claim("6.3a", "6.3", "Fig. 6.4", "Output-feedback FPRE measuring q, from xhat0 =
       "stabilises the Van der Pol oscillator with A1, A2 and AJ within 2000 steps.", regulation_finds(),
       test=T6 + "test_6_3_output_feedback_fpre_stabilises_from_a_zero_estimate")
 claim("6.3b", "6.3", "Fig. 6.5", "Over R2 in [0.01, 10] each model traces a tradeoff: Js rises as Jc "
-      "falls.", pareto_finds, test=T6 + "test_6_3_pareto_state_cost_rises_and_control_cost_falls")
+      "falls.", pareto_finds, verdict="differs",
+      why="from P0 = Q0 = I and xhat0 = 0 the weight hardly reaches the run: over three decades of "
+      "R2 Jc changes only twofold (A1: 774 to 382) and Js flattens and dips for R2 >= 1 (A1: "
+      "22533, 22394, 22373), where the same loop with steady LQG gains (Lyapunov equations, "
+      "independent of the runs) trades Js against Jc monotonically, Jc over 43-fold; "
+      "docs/examples.md, 6.3",
+      test=T6 + "test_6_3_output_feedback_costs_flatten_where_steady_lqg_costs_keep_trading")
 claim("6.4a", "6.4", "Fig. 6.6", "With the cart position alone measured (where the SDRE fails), "
       "output-feedback FPRE stabilises the RTAC (Fig. 6.6 shows x3 drifting to -10 rad).",
       _cart_only_finds, verdict="differs",

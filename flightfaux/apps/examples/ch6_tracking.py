@@ -683,12 +683,13 @@ def _levels_finds(labels=None):
     return finds
 
 
-def _input_finds(group: str):
+def _input_finds(*groups: str):
+    """``finds`` of a claim on the inputs: per SDC of each group, max |u| after the first third."""
     def finds(summary: dict) -> str:
         v = summary["variants"]
-        return f"{group}: " + "; ".join(
-            f"{k.split()[0]}: max|u| after the first third {num(e['u_peak_late'])}, max|z| "
-            f"{num(e['final_error'])}" for k, e in v.items() if k.endswith(f" {group}"))
+        return " | ".join(f"{group}: " + "; ".join(
+            f"{k.split()[0]}: max|u| late {num(e['u_peak_late'])}, max|z| {num(e['final_error'])}"
+            for k, e in v.items() if k.endswith(f" {group}")) for group in groups)
     return finds
 
 
@@ -770,29 +771,32 @@ claim("6.7c", "6.7", "Fig. 6.15", "Without a disturbance, commands near the RTAC
       "are followed at larger amplitudes than elsewhere in [0.005, 0.02] rad/sample.", _map_finds,
       test=T + "test_6_7_near_the_natural_frequency_larger_amplitudes_are_followed")
 claim("6.8a", "6.8", "Figs. 6.17, 6.18", "With R2 = 1e4, A1-A3 perform alike and A4-A6 show "
-      "high-frequency oscillations.", _input_finds("R2=1e4 full-state"),
+      "high-frequency oscillations (the thesis's figures show them under full state).",
+      _input_finds("R2=1e4 full-state", "R2=1e4 output"),
       test=T + "test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it")
 claim("6.8b", "6.8", "Figs. 6.19, 6.20", "With R2 = 1e5 the oscillations are gone and all six SDCs "
-      "respond alike.", _input_finds("R2=1e5 full-state"),
+      "respond alike.", _input_finds("R2=1e5 full-state", "R2=1e5 output"),
       test=T + "test_6_8_R2_1e4_A4_oscillates_and_R2_1e5_removes_it")
-claim("6.8c", "6.8", "Fig. 6.21", "At Omega = 0.005 rad/sample with R2 = 1 all six SDCs follow the "
-      "command, full state and output feedback.", _levels_finds(
-          [f"A{i} Omega=0.005 R2=1 {fb}" for fb in ("full-state", "output") for i in range(1, 7)]),
-      test=T + "test_6_8_output_feedback_follows_the_command")
+claim("6.8c", "6.8", "Fig. 6.21", "At Omega = 0.005 rad/sample with R2 = 1 all six SDCs give similar "
+      "responses, full state and output feedback.",
+      _input_finds("Omega=0.005 R2=1 full-state", "Omega=0.005 R2=1 output"),
+      test=T + "test_6_8_at_omega_0_005_the_sdcs_respond_alike")
 claim("6.8d", "6.8", "Fig. 6.22", "With the double integrator (3.56) output feedback follows a "
       "triangular command of 0.1 m.", _levels_finds(["A1 triangle output"]), verdict="differs",
       why="the double integrator models a ramp, not its reversals: between corners z falls, each "
       "slope reversal kicks it back to ~0.02 m (the test measures both), so max|z| over the "
       "last 10 % is not within 1 % of 0.1 m; docs/examples.md, 6.8",
       test=T + "test_6_8_triangle_is_followed_between_corners_and_kicked_at_each")
-claim("6.8e", "6.8", "Figs. 6.17-6.20", "ln|z| falls to about -30 under full state and -20 under "
-      "output feedback.", _levels_finds(["A1 R2=1e4 full-state", "A1 R2=1e4 output"]),
+claim("6.8e", "6.8", "Figs. 6.17-6.21", "ln|z| falls to about -30 under full state and -20 under "
+      "output feedback.", _levels_finds(["A1 R2=1e4 full-state", "A1 R2=1e4 output",
+                                         "A1 Omega=0.005 R2=1 full-state", "A1 Omega=0.005 R2=1 output"]),
       verdict="differs",
-      why="the input that makes x1 = 0.1 sin(0.001 k) exactly holds odd harmonics 3 Omega, 5 Omega "
-      "(from sin x3 and x1 x4^2; computed directly from (6.19)-(6.22)) that the internal model "
-      "of Omega cannot make; the residual falls like the fourth power of the amplitude (tested), "
-      "not a precision floor; 6.6b shows the same with the missing harmonics added; "
-      "docs/examples.md, 6.8",
+      why="z levels off at 6.6e-5 (ln -9.6) full state and ~1e-3 (ln -6.9) output, and the level "
+      "falls faster than the square of the amplitude (about its fourth power, tested): a "
+      "precision floor or any linear mismatch would scale with the amplitude, so the level is "
+      "the plant's nonlinearity (sin x3, x1 x4^2) making harmonics of Omega that an internal "
+      "model of Omega alone cannot cancel, as 6.6b shows on the Van der Pol oscillator by adding "
+      "them; docs/examples.md, 6.8",
       test=T + "test_6_8_the_residual_is_a_nonlinear_effect")
 claim("6.9a", "6.9", "Figs. 6.23, 6.24", "The transient from Pa,0 = Pa is better than from Pa,0 = I.",
       _initial_condition_finds,
