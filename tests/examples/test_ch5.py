@@ -165,8 +165,8 @@ def test_5_4_with_the_arm_measured_the_compensator_is_locally_stabilising(case):
 def test_5_4_output_feedback_sdre_with_the_arm_measured_stabilises_the_rtac(case):
     # A1 (A1-A4 end alike, two DAREs per step) over the thesis's 10000 steps.  The norm is then
     # at a tenth of ||x0|| and falling tenfold in 5000 steps; with the compensator strictly
-    # stable at the origin (test above) that decay goes on to zero (the example runs 50000
-    # steps and ends below 1e-5; AJ of the arm case, weighting the cart by 1, needs ~42000).
+    # stable at the origin (test above) that decay goes on to zero (the example runs 80000
+    # steps and ends below 1e-8; AJ of the arm case, weighting the cart by 1, needs ~75000).
     C, weights = ch5.rtac_output_cases("sdre")[case]
     sdc, w = weights["A1"]
     tr = ch5.stabilise(rtac.model(C=C).euler(rtac.TS_S), sdc, "sdre", w, ch5.RTAC_THESIS_STEPS,

@@ -129,7 +129,7 @@ def test_6_4_output_feedback_fpre_with_the_arm_measured_stabilises(case):
     # A1 (A1-A4 behave alike) over the thesis's 10000 steps: the norm has fallen to a sixth
     # of ||x0|| and is falling fivefold in 5000 steps, Q has settled, and the loop at the
     # origin is the strictly stable compensator of test_ch5 (the same weights; the FPRE
-    # converges to its DAREs).  The example runs 50000 steps and ends below 2e-5.
+    # converges to its DAREs).  The example runs 80000 steps and ends below 1e-8.
     truth, w = rtac_case("fpre", case, "A1")
     tr = ch5.stabilise(truth, "A1", "fpre", w, ch5.RTAC_THESIS_STEPS, x0=rtac.X0)
     assert tr.completed
@@ -141,7 +141,7 @@ def test_6_4_output_feedback_fpre_with_the_arm_measured_stabilises(case):
 
 def test_6_4_the_jacobian_model_has_the_largest_state_cost_with_cart_and_arm_measured():
     # 5000 steps: A1 (A1-A4 have Js within 0.3 % of each other) against AJ, with the same
-    # weights; by then Js is within 5 % of its 50000-step value for both (ratio 1.28 either way).
+    # weights; by then Js is within 5 % of its 80000-step value for both (ratio 1.28 either way).
     costs = {}
     for sdc in ("A1", "AJ"):
         truth, w = rtac_case("fpre", "cart+arm", sdc)

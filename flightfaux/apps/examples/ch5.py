@@ -68,10 +68,11 @@ CART_TOL = REGULATION_FRACTION * float(np.linalg.norm(rtac.X0[:2]))  # the cart-
 VDP_FULL_STEPS = 1000
 VDP_OUTPUT_STEPS = 1500
 RTAC_THESIS_STEPS = 10000
-# The RTAC's lightly weighted arm settles slowly (AJ under full state below 1 % of ||x0|| only
-# after ~15000 steps, with the arm angle measured after ~42000): the runs go on to five times the
-# thesis's horizon, and report the state's norm at its end too ("x_norm_thesis_horizon").
-RTAC_STEPS = 5 * RTAC_THESIS_STEPS
+# The RTAC's lightly weighted cart settles slowly under AJ (below 1 % of ||x0|| after ~15000
+# steps under full state, ~75000 under SDRE output feedback with R1 = I4): the runs go on to
+# eight times the thesis's horizon, and report the state's norm at its end too
+# ("x_norm_thesis_horizon").
+RTAC_STEPS = 8 * RTAC_THESIS_STEPS
 # Example 5.5 (continuous): the sample time of the loop and the horizons in seconds.
 TRACKING_DT_S = 0.01
 TRACKING_TOL = TRACKING_FRACTION  # of the unit command

@@ -12,7 +12,7 @@ What we find against the thesis (the claims at the end of the module; docs/examp
 * 6.4, cart position only: the SDRE fails (Example 5.4) and the FPRE runs to the end
   with finite P and Q, but it does not stabilise: the arm is unobservable from the cart
   at rest (also at the origin), the estimator's Q grows along that direction, and the
-  arm ends turned by about pi.  The cart case is judged on the cart
+  arm keeps turning.  The cart case is judged on the cart
   (``ch5.cart_variant``); ``state_norm`` and the arm's final angle and rate go with it.
 * 6.4, cart and arm measured: AJ has the largest state cost of the five models
   (about 28 % above A1-A4), the thesis's "poor performance".
@@ -68,7 +68,7 @@ def example_6_3() -> ExampleOutput:
 def example_6_4() -> ExampleOutput:
     variants, trajs, figures = rtac_output_feedback(
         "fpre", {"cart": "fig6_6_cart", "arm": "fig6_7_arm", "cart+arm": "fig6_8_cart_arm"})
-    return ExampleOutput(variants, figures, trajs, notes=[
+    return ExampleOutput(variants, figures, trajs, extra={"tolerance": RTAC_TOL}, notes=[
         f"xhat0 = 0, P0 = Q0 = I4, {ch5.RTAC_STEPS} steps (the thesis's {ch5.RTAC_THESIS_STEPS} "
         "too), weights as in the thesis for each case.",
         "Cart case: judged on the cart (x1, x2); the arm is not regulated (unobservable from "
@@ -122,7 +122,8 @@ claim("6.4a", "6.4", "Fig. 6.6", "With the cart position alone measured (where t
       why="the FPRE runs (its difference equations need no detectability) but cannot stabilise: "
       "at the origin the arm is unobservable from the cart (PBH test), so no observer-based law "
       "stabilises it to first order; the estimator's Q grows without bound along the arm, the arm "
-      "ends near pi rad and the cart is not within 1 % of its start after 50000 steps; "
+      "keeps turning (its angle and rate at the end are in the row) and under A1-A4 the cart is "
+      "not within 1 % of its start either; "
       "docs/examples.md, 6.4",
       test=T6 + "test_6_4_contrast_cart_only_sdre_fails_and_fpre_runs_but_leaves_the_arm_unregulated")
 claim("6.4b", "6.4", "Fig. 6.7", "With the arm angle measured, output-feedback FPRE stabilises the "

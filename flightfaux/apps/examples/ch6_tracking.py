@@ -13,57 +13,37 @@
 6.10  Domain of attraction of the Van der Pol oscillator under output feedback.
 6.11  Domain of attraction of the ball and beam (regulation, Section 6.1).
 
-What the runs show, against the thesis (also in each example's notes):
-- 6.5: the step is followed with a static offset of 0.99 % (x1 -> 0.9901): the
-  tracking law (6.8) has no integral action, and with P and g at their fixed
-  points it is the SDRE law (5.58)-(5.61), whose offset at R1 = 1, R2 = 0.01 is
-  that value; the thesis's log|z| axis does not show whether it has one.  For the
-  harmonics the error settles to a periodic one of max 0.15 (twice the SDRE's):
-  g of (6.11) is integrated forward, so it lags the command instead of anticipating it.
-- 6.6, 6.8: z falls by one and a half to four orders of magnitude and then levels
-  off; it does not go to zero.  The internal model holds only the command and
-  disturbance frequencies, and the plant's nonlinearity makes harmonics of them;
-  the residual shrinks roughly like the fourth power of the amplitude on the ball
-  and beam and vanishes (z ~ 1e-12) for a Van der Pol oscillator with mu -> 0.  The thesis plots log|z|
-  down to -20/-30, which double precision cannot reach for |r| ~ 0.1-1 other than at
-  the zero crossings of z, so its figures cannot settle the question.
-  ``converged`` here means max |z| over the last 10 % below Z_TOL_FRACTION times the
-  command amplitude.
-- 6.7: the thesis's command cannot be followed by any bounded motion of the arm.
-  From (5.31) the cart force the arm must supply is -m e d^2(sin theta)/dt^2; for
-  q = a sin(w t) against d it needs a fundamental of sin(theta) of
-  |(k - (M + m) w^2 + j b w) a - d^| / (m e w^2) = 1.41 at a = 0.015 m,
-  w = 7 rad/s, d = 0.1 N, above the 4/pi that a signal bounded by 1 can have.
-  The runs agree: for every SDC z stays ~ 0.02 m.  For a = 0.005 m (demand 0.48)
-  z falls steadily, 0.05 -> 0.0025 m over the 20000 samples, but is not within 5 %
-  by the end (R1 weighs the internal model by only 1e-3).
-  The same bound (``rtac_arm_demand``) explains Fig. 6.15's observation that large
-  amplitudes are attainable only near the natural frequency.
-- 6.8: with R2 = 1e4 the SDCs A4-A6 show bursts of large control (|u| up to 1.6 N m
-  against 0.1, and z ~ 0.03) and with R2 = 1e5 these go, as the thesis says.  The
-  triangular command is followed between its corners; each slope reversal, which the
-  double integrator (3.56) does not model, kicks z back up to ~0.02.
-- 6.9: Pa,0 = I does not converge at all: the state diverges within 0.35 s (with
-  Qa,0 = Qa or I, and with full-state feedback too).  At x0 the SDC A1 has a real
-  eigenvalue of +21 rad/s (the loop x1 -> x4 -> x3 -> x2 -> x1 through
-  -M g x1 cos(x3) / (M x1^2 + J) and -g sin(x3)), and the difference Riccati
-  equation started from I takes longer than that to build up the gain.
-  Pa,0 = Pa follows the command.  The thesis reports the same convergence rate
-  for both; its Fig. 6.23 may use a setting the text does not give.
-- 6.10: the unmatched disturbance x1' = x2 + d (5.62) forces x2 -> -d at
-  equilibrium, so with a unit step disturbance the state goes to [1, -1], not the
-  [1, 0] the thesis states (which holds for d = 0).  Every start converges.
-- 6.11: on the coarse 3 x 3 grid few starts converge within 10000 samples: full state
-  only (30, -5), output feedback only (60, -5); starts at x1,0 = 0 (the beam's inertia
-  J alone) diverge with the beam turning over, and (60, -5) under full state and
-  (60, 5) are still far from rest.  With q measured only, x1,0 = 20 m converges and
-  40, 60 m have not by the end (the thesis: all converge).  The thesis's figure
-  cannot be read from the text, so there is no point-by-point comparison.
+What the runs show, against the thesis (each a claim at the end of the module; the longer
+derivations are in docs/examples.md).  ``converged`` has the meanings of
+:mod:`flightfaux.apps.claims` (tracking: max |z| over the last 10 % below 1 % of the command's
+amplitude; regulation: ||x_N|| below 1 % of ||x0||); levels of z are given as ln|z|, the
+thesis's log.
+
+- 6.5: the step is followed with the static offset 0.0099 of the law without integral action
+  (the SDRE's, (5.58)-(5.61)); the harmonics leave a periodic error of max 0.15, as g of
+  (6.11) is integrated forward and lags the command.
+- 6.6, 6.8: z levels off (6.6: ln -8.3 full state, -5.4 output; 6.8: ln -9.6, -6.9) where the
+  thesis's panels reach ln -20 to -30.  The level is the internal model's: the input that
+  follows r exactly holds harmonics the nonlinearity makes (6.6: 3 Omega1, Omega2 +- 2 Omega1,
+  ``VDP_HARMONICS``); with them in the internal model z falls to ln -22.
+- 6.7: the thesis's command cannot be followed by any bounded motion of the arm
+  (``rtac_arm_demand``: 1.41 > 4/pi); the same bound explains Fig. 6.15's larger amplitudes
+  near the natural frequency.
+- 6.8: with R2 = 1e4 the SDCs A4-A6 show bursts of large control under full state, and with
+  R2 = 1e5 these go, as the thesis says.  The triangular command is followed between its
+  corners; each slope reversal, which the double integrator (3.56) does not model, kicks z up.
+- 6.9: Pa,0 = I diverges within 0.35 s: A1(x0) has a real pole at +20.9 rad/s and (3.45) from I
+  gives a stabilising gain only at k = 508 (``first_stabilising_step``).
+- 6.10: the unmatched disturbance x1' = x2 + d (5.62) forces x2 -> -d, so the state goes to
+  [1, -1], not the [1, 0] the thesis states.  Every start converges.
+- 6.11: Fig. 6.26's grid (x1,0 = 0 left out) at the thesis's 20000 samples; every start with
+  the ball position alone measured converges; one converging start turns the beam past pi/2,
+  which the thesis says no converging start does.
 
 Choices where the thesis gives no value (also in the notes): control step
 dt = 0.01 s for 6.5; the weights of Example 5.3 (R1 = 10 I, R2 = 1, V1 = I,
 V2 = 0.1) and an integrator internal model for 6.10, with r = d = 1 from k = 0;
-horizons of 15000 samples for 6.8/6.9 and 10000 for 6.11; Pa,0, Qa,0 of 6.11
+horizons of 15000 samples for 6.8/6.9 (Figs. 6.17-6.24) and 20000 for 6.11; Pa,0, Qa,0 of 6.11
 from the DARE at the controller's first point; a triangular command of period
 6000 samples for 6.8.  Js is (2.94) with the plant-state block of R1 (V = H^T R1 H
 for 6.5) and Pf = 0; Jc is (2.95); "Jz" is the sum (integral) of z^2.
@@ -218,7 +198,7 @@ def example_6_5() -> ExampleOutput:
         variants=variants, figures=figures, trajectories=runs,
         notes=["continuous time with control step dt = 0.01 s (not given in the thesis)",
                "step: the tracking law has no integral action; the error settles at the "
-               "LQ tracker's static offset (0.0099 for R1 = 1, R2 = 0.01), below the 5 % "
+               "LQ tracker's static offset (0.0099 for R1 = 1, R2 = 0.01), below the 1 % "
                "tolerance",
                "harmonic: g of (6.11) is integrated forward and lags the command; the "
                "periodic error (max ~0.15) does not go to zero, so converged is false",
