@@ -164,7 +164,8 @@ def _reproduce(args) -> int:
         raise UsageError(f"flightfaux reproduce: no claims for {', '.join(unknown)}; "
                          f"known: {', '.join(sorted(known, key=claims.order))}")
     out = _run_folder("reproduce", Path(args.out))
-    summaries = claims.run_sources(out, args.only)
+    summaries = claims.run_sources(out, args.only, reuse=args.reuse,
+                                   progress=lambda line: print(f"  {line}", flush=True))
     text = claims.report(summaries)
     if args.report != "-":
         Path(args.report).write_text(text)
@@ -270,6 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
     rr.add_argument("--only", nargs="+", metavar="ID",
                     help="run only these sources (example ids such as 5.2, or 7 for Chapter 7); "
                          "the report then covers only them")
+    rr.add_argument("--reuse", action="store_true",
+                    help="read the summary.json a source already has in --out instead of running "
+                         "it again (after an interrupted run, or to rebuild the report)")
     rr.set_defaults(func=_reproduce)
     return p
 

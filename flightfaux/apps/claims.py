@@ -79,7 +79,8 @@ def claim(id: str, source: str, where: str, thesis: str, finds: Callable[[dict],
 
 
 def source(name: str):
-    """Register ``fn(out_dir) -> summary`` as the run that claims with ``source=name`` read."""
+    """Register ``fn(out_dir) -> summary`` as the run that claims with ``source=name`` read;
+    like an example, it writes its summary to ``out_dir/summary.json`` as well."""
     def register(fn):
         if name in SOURCES:
             raise ValueError(f"source {name} registered twice")
@@ -129,8 +130,12 @@ def report(summaries: dict[str, dict], header: str = "") -> str:
     return "\n".join(lines)
 
 
-def run_sources(out_dir: Path, names: list[str] | None = None) -> dict[str, dict]:
-    """Run every source (every example and the registered runs), each into out_dir/NAME."""
+def run_sources(out_dir: Path, names: list[str] | None = None, *, reuse: bool = False,
+                progress: Callable[[str], None] = lambda line: None) -> dict[str, dict]:
+    """Run every source (every example and the registered runs), each into out_dir/NAME;
+    with ``reuse``, a source whose out_dir/NAME/summary.json exists is read, not run again."""
+    import json
+
     from flightfaux.apps.examples import registry
 
     claims = load_all()
@@ -138,6 +143,11 @@ def run_sources(out_dir: Path, names: list[str] | None = None) -> dict[str, dict
     summaries = {}
     for name in wanted:
         where = Path(out_dir) / name
+        if reuse and (where / "summary.json").is_file():
+            summaries[name] = json.loads((where / "summary.json").read_text())
+            progress(f"{name}: read {where / 'summary.json'}")
+            continue
+        progress(f"{name}: running into {where}")
         if name in SOURCES:
             summaries[name] = SOURCES[name](where)
         else:
