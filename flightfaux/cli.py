@@ -76,7 +76,7 @@ def _fly(args) -> int:
     try:
         scenario = scenarios.load(args.scenario).with_overrides(
             controller=args.controller, atmosphere=args.atmosphere, duration_s=args.duration,
-            seed=args.seed)
+            seed=args.seed, weights=args.weights, control_hz=args.control_hz)
     except scenarios.ScenarioError as exc:
         raise UsageError(f"flightfaux fly: {exc}") from None
     if args.seed is not None and scenario.atmosphere.kind != "turbulent":
@@ -95,8 +95,8 @@ def _fly(args) -> int:
     out = _run_folder("fly", Path(args.out or f"out/{Path(scenario.name).stem}-"
                                            f"{scenario.controller.kind}"))
     sinks = _sinks(args, out)
-    print(f"flying {scenario.name}: {scenario.controller.kind.upper()}, "
-          f"{scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
+    print(f"flying {scenario.name}: {scenario.controller.kind.upper()} ({scenario.controller.weights} "
+          f"weights, {scenario.control_hz:g} Hz), {scenario.atmosphere.kind} air, {scenario.flight.duration_s:g} s -> {out}", flush=True)
     from flightfaux.sim.sink import FileError
 
     try:  # the loop says when this flight's step must be compiled first
@@ -231,6 +231,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override [atmosphere] kind")
     fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")
     fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
+    fl.add_argument("--weights", metavar="SET",
+                    help="override [controller] weights: flightfaux, or thesis ((7.46)-(7.49))")
+    fl.add_argument("--control-hz", type=float, metavar="HZ",
+                    help="override [controller] control_hz, the autopilot's and JSBSim's rate "
+                         "(default: the weights' own, 120 Hz for flightfaux's, 6000 for the thesis's)")
     fl.add_argument("--commands", metavar="CSV",
                     help="replay a ground station's commands (a run's commands.csv) at the steps "
                          "they were flown: the same flight again, no ground station needed")

@@ -1,8 +1,8 @@
 """One flight: a scenario built into its plant, policy and reference, flown by the one loop.
 
-The loop steps JSBSim at 120 Hz and runs the autopilot at every step; every
-``telemetry_hz`` it hands a row (columns of :mod:`flightfaux.telemetry.columns`) to
-the sinks in blocks.  Metrics are measured over every control step from the
+The loop steps JSBSim at the control rate ([controller] control_hz) and runs the
+autopilot at every step; every ``telemetry_hz`` it hands a row (columns of
+:mod:`flightfaux.telemetry.columns`) to the sinks in blocks.  Metrics are measured over every control step from the
 scenario's settle time on.  A crash (h <= 0), a departure (|phi| > 80 deg, airspeed
 below stall), non-finite values, a Riccati failure, Ctrl-C, SIGTERM or SIGHUP end
 the flight early with ``completed: false`` and ``failure`` saying what and when;
@@ -28,10 +28,10 @@ from flightfaux.telemetry.files import CsvSink, SummarySink
 
 
 def fly(scenario: Scenario, out_dir: Path | str | None = None, *, sinks: list[Sink] | None = None,
-        weights: Weights = Weights(), compiled: bool = True,
+        weights: Weights | None = None, compiled: bool = True,
         commands: Path | str | None = None) -> dict:
     """Fly ``scenario``; write telemetry.csv and summary.json to ``out_dir`` (if given); return the
-    summary.  ``sinks`` see the flight too; ``compiled=False`` runs each step from Python (the
+    summary.  ``weights``: these instead of the scenario's named set.  ``sinks`` see the flight too; ``compiled=False`` runs each step from Python (the
     plain path the compiled one is held against).  A sink that takes commands (a ground
     station's link: ``bind_commands``) commands the flight; ``commands`` replays a
     commands.csv instead.  Either way the commands applied go to ``out_dir``/commands.csv."""
@@ -168,12 +168,13 @@ def flight_summary(setup: FlightSetup, result: Result) -> dict:
         "duration_s": f.duration_s, "flown_s": flown_s, "settle_s": s.settle_s,
         # None: the flight ended before the settle time, so the metrics below are empty
         "metrics_from_s": s.settle_s if s.settle_s < flown_s else None,
-        "gain_update_hz": c.gain_update_hz, "completed": result.completed,
+        "gain_update_hz": c.update_hz, "control_hz": s.control_hz,
+        "completed": result.completed,
         "failure": failure_text(result, dt),
         **setup.monitor.summary(), **s.maneuver.metrics(setup),
         "riccati_failures": float(setup.policy.failures),
         "wall_time_s": wall, "realtime_factor": flown_s / wall if wall > 0 else None,
-        "weights": asdict(setup.weights), "events": setup.monitor.emitted,
+        "weight_set": c.weights, "weights": asdict(setup.weights), "events": setup.monitor.emitted,
         "limits": setup.meta["limits"], "params": setup.meta["params"],
         **({"commands": {"applied": len(setup.commander.applied), **setup.commander.stats}}
            if setup.commander is not None else {}),

@@ -33,6 +33,7 @@ the commands, the feed-forward of both loops and the airspeed command.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -86,6 +87,16 @@ class Weights:
 # cannot realise them (|lambda| dt >> 1) and the flight departs within seconds.
 THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2, 1e4, 1e-3),
                          R1_out=(3e4, 2e4, 1e4, 1e4), R2_out=(1e2, 2e3, 1.5e-3, 1.5e-3, 1.5e-3))
+#: The weight sets a scenario names ([controller] weights).
+WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_WEIGHTS}
+#: The thrust limit each set flies with: the thesis's Figs. 7.11 and 7.19 saturate thrust
+#: near 150 N (docs/decisions.md, "The thesis's weights").
+THRUST_MAX_N = {"flightfaux": TacticalUAV.thrust_max_n, "thesis": 150.0}
+
+
+def limits(params: TacticalUAV, weights: str) -> TacticalUAV:
+    """``params`` with the input limits the weight set ``weights`` flies with."""
+    return dataclasses.replace(params, thrust_max_n=THRUST_MAX_N[weights])
 
 
 # ---- the two loop models ------------------------------------------------------------------

@@ -131,6 +131,9 @@ class TrimPoint:
         return np.array([self.da_rad, self.de_rad, self.dr_rad, self.thrust_n])
 
 
+# The limits aircraft/tactical_uav is written for: its normalised commands are these (the
+# surfaces' +-1 and full throttle).  A flight may fly within narrower ones (``params``).
+MODEL_LIMITS = TacticalUAV()
 DEPARTURE_BANK_RAD = math.radians(80.0)
 # The state's indices as module constants: compiled code reads ints, not class attributes.
 _NORTH, _EAST, _LAT, _LON = StateIndex.north_m, StateIndex.east_m, StateIndex.lat_deg, StateIndex.lon_deg
@@ -215,7 +218,9 @@ class JSBSimAircraft(Plant):
     at ``airspeed_mps`` true airspeed, ``altitude_m`` above sea level, heading
     ``heading_deg``, over METU, Ankara unless ``latitude_deg``, ``longitude_deg``
     say otherwise); call :meth:`trim` before flying.  ``params`` are the
-    :class:`TacticalUAV` values the model file is written for (limits, thrust).
+    :class:`TacticalUAV` values the model file is written for; a flight's own ``params``
+    may narrow the limits the inputs are clipped to (MODEL_LIMITS' at most), as the
+    thesis's weight set flies with 150 N of thrust.
     """
 
     params = TacticalUAV()
@@ -226,10 +231,15 @@ class JSBSimAircraft(Plant):
     def __init__(self, dt_s: float = 1.0 / 120.0, altitude_m: float = 1000.0,
                  airspeed_mps: float = 40.0, heading_deg: float = 0.0,
                  latitude_deg: float = 39.89, longitude_deg: float = 32.78,
-                 root: str | os.PathLike | None = None):
+                 root: str | os.PathLike | None = None, params: TacticalUAV | None = None):
         if not dt_s > 0:
             raise ValueError(f"JSBSimAircraft: dt_s must be positive, got {dt_s}")
-        uav = self.params
+        uav = self.params = self.params if params is None else params
+        model = MODEL_LIMITS.controls_max
+        if np.any(uav.controls_max > model):
+            raise ValueError(f"JSBSimAircraft: limits {uav.controls_max.tolist()} beyond the model "
+                             f"file's {model.tolist()} (aircraft/{MODEL_NAME} clips its commands "
+                             "there)")
         if not uav.stall_speed_mps <= airspeed_mps <= uav.max_speed_mps:
             raise ValueError(f"JSBSimAircraft: airspeed_mps must be within the UAV's "
                              f"{uav.stall_speed_mps}-{uav.max_speed_mps} m/s, got {airspeed_mps}")
@@ -251,7 +261,7 @@ class JSBSimAircraft(Plant):
             origin_deg=np.array([latitude_deg, longitude_deg]), m_per_deg=np.array(m_per_deg),
             psi=np.array([self._psi0_rad]), y=np.zeros(STATE_SIZE),
             lo=np.array(uav.controls_min), hi=np.array(uav.controls_max),
-            command_scale=1.0 / uav.controls_max, command=np.zeros(len(_COMMAND_PROPERTIES)),
+            command_scale=1.0 / model, command=np.zeros(len(_COMMAND_PROPERTIES)),
             applied=np.zeros(len(_COMMAND_PROPERTIES)),
             stall_mps=uav.stall_speed_mps, departure_bank_rad=DEPARTURE_BANK_RAD)
         self.trim_point: TrimPoint | None = None

@@ -12,7 +12,7 @@ from flightfaux.models.tactical_uav.parameters import isa_density_kgpm3
 from flightfaux.plants.jsbsim import JSBSimAircraft
 from flightfaux.scenarios.commands import COMMAND_AIRSPEEDS_MPS
 from flightfaux.scenarios.metrics import FlightMonitor
-from flightfaux.scenarios.schema import CONTROL_HZ, Scenario, control_steps
+from flightfaux.scenarios.schema import Scenario, control_steps
 from flightfaux.sim.loop import Result
 from flightfaux.sim.rows import RowRecorder
 
@@ -42,21 +42,26 @@ def failure_text(result: Result, dt_s: float) -> str | None:
     return f"t = {result.stopped_at * dt_s:.2f} s: {why}"
 
 
-def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = True,
+def build(scenario: Scenario, *, weights: Weights | None = None, compiled: bool = True,
           commanded: bool = False) -> FlightSetup:
-    """The flight of ``scenario``: JSBSim trimmed at its initial condition, in its atmosphere;
-    the dual-loop autopilot with its controller; the maneuver's commands completed by the
-    autopilot's steady-turn feed-forward.  ``commanded``: a ground station (or its log) may
-    command the flight, so the guidance's trims cover every airspeed it may ask for."""
+    """The flight of ``scenario``: JSBSim trimmed at its initial condition, in its atmosphere,
+    stepped at the control rate; the dual-loop autopilot with its controller and weights
+    (``weights``: these instead of the scenario's named set, with that set's limits); the
+    maneuver's commands completed by the autopilot's steady-turn feed-forward.
+    ``commanded``: a ground station (or its log) may command the flight, so the guidance's
+    trims cover every airspeed it may ask for."""
     f, m, a, c = scenario.flight, scenario.maneuver, scenario.atmosphere, scenario.controller
-    dt = 1.0 / CONTROL_HZ
-    steps = int(round(f.duration_s * CONTROL_HZ))
-    every = control_steps(f.telemetry_hz)  # exact: the schema takes only 120/n Hz
-    update_every = control_steps(c.gain_update_hz)
+    hz = scenario.control_hz
+    dt = 1.0 / hz
+    steps = scenario.steps
+    every = control_steps(f.telemetry_hz, hz)  # exact: the schema takes only hz/n Hz
+    update_every = control_steps(c.update_hz, hz)
+    weights = dual_loop.WEIGHT_SETS[c.weights] if weights is None else weights
 
     plant = JSBSimAircraft(dt, altitude_m=f.altitude_m, airspeed_mps=f.airspeed_mps,
                            heading_deg=f.heading_deg, latitude_deg=f.latitude_deg,
-                           longitude_deg=f.longitude_deg)
+                           longitude_deg=f.longitude_deg,
+                           params=dual_loop.limits(JSBSimAircraft.params, c.weights))
     plant.trim()
     if a.kind == "turbulent":
         plant.set_turbulence(a.severity, a.seed)
@@ -73,12 +78,12 @@ def build(scenario: Scenario, *, weights: Weights = Weights(), compiled: bool = 
                            inputs=plant.input_names, diagnostics=policy.diagnostic_names)
     monitor = FlightMonitor(m.columns, dt, scenario.settle_s, events,
                             lambda result: failure_text(result, dt), keep=m.kept_columns,
-                            watch=m.watcher(dt))
+                            watch=m.watcher(dt), limits=(uav.controls_min, uav.controls_max))
     meta = {
         "columns": m.columns, "scenario": scenario.name, "controller": c.kind,
         "limits": {"aileron_rad": uav.aileron_max_rad, "elevator_rad": uav.elevator_max_rad,
                    "rudder_rad": uav.rudder_max_rad, "thrust_n": uav.thrust_max_n},
-        "params": {"gain_update_hz": c.gain_update_hz, "airspeed_mps": f.airspeed_mps,
+        "params": {"gain_update_hz": c.update_hz, "control_hz": hz, "airspeed_mps": f.airspeed_mps,
                    "altitude_m": f.altitude_m, **m.params(),
                    **{f"R1_in_{i}": v for i, v in enumerate(weights.R1_in)},
                    **{f"R2_in_{i}": v for i, v in enumerate(weights.R2_in)},

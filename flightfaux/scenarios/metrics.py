@@ -12,21 +12,28 @@ import math
 import numpy as np
 
 SATURATION_GAP_S = 1.0  # one "control saturated" event per episode, not per step
+# The inputs as the rows hold them, in the order of the limits [da de dr thrust_n].  Thrust is
+# JSBSim's, read at the step: the input applied one step before (the engine has no dynamics).
+INPUTS = ("aileron_rad", "elevator_rad", "rudder_rad", "thrust_n")
+# An input within this fraction of its limit's size is at it: the surfaces are clipped to the
+# limit exactly, and thrust comes back through JSBSim's lbf with rounding near 1e-15.
+AT_LIMIT = 1e-9
 NEEDS = ("h_m", "h_cmd_m", "beta_rad", "phi_rad", "phi_cmd_rad", "north_m", "east_m",
-         "wind_north_mps", "wind_east_mps", "saturated")
+         "wind_north_mps", "wind_east_mps", "saturated", *INPUTS)
 
 
 class FlightMonitor:
     """Errors over every control step after ``settle_s``; events by block (:func:`sim.loop.run`).
 
     ``events``: the maneuver's (step, text).  ``failure_text(result)`` words a failure.
+    ``limits``: (lo, hi) of [da de dr thrust_n], to count the steps each input spends at each.
     ``keep``: columns kept whole, every control step from the start (:meth:`column`), for a
     maneuver's own metrics.  ``watch``: (columns, fn), fn(k0, *values) -> events the columns'
     values show (a mission's leg and plan changes).
     """
 
     def __init__(self, columns, dt_s: float, settle_s: float, events=(), failure_text=None,
-                 keep=(), watch=None):
+                 keep=(), watch=None, limits=None):
         watched = tuple(watch[0]) if watch else ()
         missing = [c for c in (*NEEDS, *keep, *watched) if c not in columns]
         if missing:
@@ -39,6 +46,8 @@ class FlightMonitor:
         self.events = sorted(events)
         self.failure_text = failure_text
         self.steps = self.saturated = 0  # steps from the settle time on, and saturated ones
+        self.limits = None if limits is None else np.array(limits, dtype=float)
+        self.at_limit = np.zeros((2, len(INPUTS)), dtype=np.int64)  # steps at lo, at hi
         self._drift = np.zeros(2)  # the wind integrated so far: north, east
         self._last_saturated_s = -math.inf
         self._kept: dict[str, list[np.ndarray]] = {k: [] for k in ("h", "beta", "bank", "n", "e")}
@@ -52,6 +61,11 @@ class FlightMonitor:
         late = t >= self.settle_s
         self.steps += int(late.sum())  # the steps measured: from the settle time on
         self.saturated += int(sat[late].sum())
+        if self.limits is not None:
+            u = rows[late][:, [c[name] for name in INPUTS]]
+            tol = AT_LIMIT * (self.limits[1] - self.limits[0])
+            self.at_limit[0] += (u <= self.limits[0] + tol).sum(axis=0)
+            self.at_limit[1] += (u >= self.limits[1] - tol).sum(axis=0)
         for name in self.keep:
             self._whole[name].append(rows[:, c[name]].copy())
         # The wind integrated step by step (a running sum from the last block's), so that the
@@ -112,4 +126,9 @@ class FlightMonitor:
             "bank_error_rms_deg": stat("bank", lambda a: np.degrees(np.sqrt(np.mean(a ** 2)))),
             # of the steps from the settle time on, as the errors; None when there are none
             "saturation_fraction": self.saturated / self.steps if self.steps else None,
+            # per input, the percentage of those steps at its lower and at its upper limit
+            **({"saturation_percent": {
+                name: {"at_min": 100.0 * lo / self.steps, "at_max": 100.0 * hi / self.steps}
+                for name, lo, hi in zip(INPUTS, *self.at_limit.tolist())}}
+               if self.limits is not None and self.steps else {}),
         }

@@ -23,7 +23,17 @@ from flightfaux.scenarios.legs import AnyLeg
 from flightfaux.scenarios.maneuvers.base import UAV, Maneuver, ScenarioError
 from flightfaux.scenarios.maneuvers.mission import Mission
 
-CONTROL_HZ = 120.0  # the autopilot's rate and JSBSim's step
+CONTROL_HZ = 120.0  # the autopilot's default rate and JSBSim's step
+# The weight sets a scenario may name (flightfaux.autopilot.dual_loop.WEIGHT_SETS) and the
+# control rate each flies at unless [controller] control_hz says otherwise.  The thesis's
+# (7.46)-(7.49) place closed-loop poles near -1.7e3 (inner) and -4.5e3 rad/s (outer): a
+# continuous design realised by a sampled loop needs |lambda| dt well below 1, and 6 kHz
+# gives 0.75 at the fastest (docs/decisions.md, "The thesis's weights").
+DEFAULT_CONTROL_HZ = {"flightfaux": CONTROL_HZ, "thesis": 6000.0}
+WEIGHT_SETS = tuple(DEFAULT_CONTROL_HZ)
+# The fastest control rate: JSBSim steps once a control step, and a flight keeps every
+# step's commands and metrics in memory (MAX_STEPS below).
+MAX_CONTROL_HZ = 20000.0
 # The longest flight: 6 h.  A flight holds its commands and its metrics' samples for every
 # control step in memory, about 65 kB per second flown (230 MB an hour, measured), and writes
 # about 11 kB of telemetry.csv per second at 20 Hz: 6 h is 1.4 GB and 230 MB; a day would be
@@ -83,7 +93,20 @@ class Atmosphere(Section):
 
 class Controller(Section):
     kind: str = "sdre"
-    gain_update_hz: float = CONTROL_HZ
+    gain_update_hz: float | None = None  # default: every control step
+    weights: str = "flightfaux"
+    control_hz: float | None = None      # default: the weight set's, DEFAULT_CONTROL_HZ
+
+    @property
+    def rate_hz(self) -> float:
+        """The control rate flown: control_hz, or the weight set's default."""
+        return self.control_hz if self.control_hz is not None else DEFAULT_CONTROL_HZ.get(
+            self.weights, CONTROL_HZ)
+
+    @property
+    def update_hz(self) -> float:
+        """The SDRE gains' update rate flown: gain_update_hz, or every control step."""
+        return self.gain_update_hz if self.gain_update_hz is not None else self.rate_hz
 
 
 SECTIONS = {"flight": Flight, "maneuver": Maneuver, "atmosphere": Atmosphere,
@@ -122,11 +145,20 @@ class Scenario(msgspec.Struct, frozen=True):
         validate(s)
         return _normalised(s)
 
-    def with_overrides(self, *, controller=None, atmosphere=None, duration_s=None, seed=None):
-        """The scenario with command-line overrides applied and checked again."""
+    def with_overrides(self, *, controller=None, atmosphere=None, duration_s=None, seed=None,
+                       weights=None, control_hz=None):
+        """The scenario with command-line overrides applied and checked again.  A gain update
+        every control step stays every step when the weights or control_hz change the rate."""
         sections: dict[str, dict] = {}
-        if controller is not None:
-            sections["controller"] = {"kind": controller}
+        c = self.controller
+        keys = {k: v for k, v in (("kind", controller), ("weights", weights),
+                                  ("control_hz", control_hz)) if v is not None}
+        if keys:
+            sections["controller"] = keys
+            if weights is not None or control_hz is not None:
+                rate = msgspec.structs.replace(c, **keys).rate_hz
+                if c.gain_update_hz == c.rate_hz and rate != c.rate_hz:
+                    keys["gain_update_hz"] = None
         if atmosphere is not None or seed is not None:
             sections["atmosphere"] = {k: v for k, v in (("kind", atmosphere), ("seed", seed))
                                       if v is not None}
@@ -134,26 +166,40 @@ class Scenario(msgspec.Struct, frozen=True):
             sections["flight"] = {"duration_s": float(duration_s)}
         return self.replace(**sections)
 
+    @property
+    def control_hz(self) -> float:
+        """The control rate, and JSBSim's: [controller] control_hz or the weights' default."""
+        return self.controller.rate_hz
 
-def control_steps(hz: float) -> int:
-    """Control steps per period of a rate that validates (120 / n Hz: n)."""
-    return int(round(CONTROL_HZ / hz))
+    @property
+    def steps(self) -> int:
+        """Control steps of the flight."""
+        return int(round(self.flight.duration_s * self.control_hz))
 
 
-def _whole_steps(hz: float) -> bool:
-    """Whether ``hz`` is the control rate over a whole number n of steps, 120 / n, with n at
-    most the steps of the longest flight (a row, or an update, at least once a flight)."""
-    if not 0 < hz <= CONTROL_HZ:
+def control_steps(hz: float, control_hz: float = CONTROL_HZ) -> int:
+    """Control steps per period of a rate that validates (control_hz / n Hz: n)."""
+    return int(round(control_hz / hz))
+
+
+def _whole_steps(hz: float, control_hz: float) -> bool:
+    """Whether ``hz`` is the control rate over a whole number n of steps, control_hz / n, with
+    n at most the steps of the longest flight (a row, or an update, at least once a flight)."""
+    if not 0 < hz <= control_hz:
         return False
-    n = CONTROL_HZ / hz
+    n = control_hz / hz
     return n <= MAX_STEPS and abs(n - round(n)) <= 1e-9 * n
 
 
+# A flight's memory goes with its steps (see MAX_DURATION_S): the longest flight at 120 Hz.
 MAX_STEPS = int(MAX_DURATION_S * CONTROL_HZ)
-#: The rates of a whole number of control steps that are whole numbers of hertz.
-WHOLE_RATES = ", ".join(f"{CONTROL_HZ / n:g}" for n in range(1, int(CONTROL_HZ) + 1)
-                        if CONTROL_HZ % n == 0)
-_RATES = f"choose 120/n Hz for a whole n up to {MAX_STEPS}: {WHOLE_RATES}, ..."
+
+
+def _rates(control_hz: float) -> str:
+    """The rates of a whole number of control steps that are whole numbers of hertz."""
+    whole = ", ".join(f"{control_hz / n:g}" for n in range(1, int(control_hz) + 1)
+                      if control_hz % n == 0)
+    return f"choose {control_hz:g}/n Hz for a whole n up to {MAX_STEPS}: {whole}, ..."
 
 
 def _normalised(s: Scenario) -> Scenario:
@@ -184,11 +230,19 @@ def validate(s: Scenario) -> None:
             _check(not isinstance(value, float) or math.isfinite(value), w,
                    f"{label or '[' + _section_name(section) + ']'} {key} = {value} is not a "
                    "finite number")
+    _check(c.weights in WEIGHT_SETS, w, f"[controller] weights = {c.weights!r}; choose one of "
+           f"{', '.join(WEIGHT_SETS)}")
+    _check(c.control_hz is None or 1.0 <= c.control_hz <= MAX_CONTROL_HZ, w,
+           f"[controller] control_hz = {c.control_hz} is outside 1-{MAX_CONTROL_HZ:g} Hz")
+    hz = c.rate_hz
     _check(f.duration_s > 0, w, f"[flight] duration_s must be positive, got {f.duration_s}")
-    _check(f.duration_s >= 1.0 / CONTROL_HZ, w, f"[flight] duration_s = {f.duration_s} is "
-           f"shorter than one control step (1/{CONTROL_HZ:g} s)")
+    _check(f.duration_s >= 1.0 / hz, w, f"[flight] duration_s = {f.duration_s} is "
+           f"shorter than one control step (1/{hz:g} s)")
     _check(f.duration_s <= MAX_DURATION_S, w, f"[flight] duration_s = {f.duration_s} is beyond "
            f"the longest flight, {MAX_DURATION_S:g} s ({MAX_DURATION_S / 3600:g} h)")
+    _check(f.duration_s * hz <= MAX_STEPS, w, f"[flight] duration_s = {f.duration_s} at "
+           f"{hz:g} Hz is {f.duration_s * hz:.0f} control steps, beyond the longest flight's "
+           f"{MAX_STEPS} (each step is kept in memory): at most {MAX_STEPS / hz:g} s")
     _check(100.0 <= f.altitude_m <= 6000.0, w, f"[flight] altitude_m = {f.altitude_m} is outside "
            f"100-6000 m")
     stall = _stall_speed_mps(f.altitude_m)
@@ -204,8 +258,8 @@ def validate(s: Scenario) -> None:
            f"not a longitude")
     _check(f.settle_s is None or 0 <= f.settle_s < f.duration_s, w,
            f"[flight] settle_s = {f.settle_s} must lie within the flight (0 to duration_s)")
-    _check(_whole_steps(f.telemetry_hz), w, f"[flight] telemetry_hz = {f.telemetry_hz:g} is not a "
-           f"row every whole number of {CONTROL_HZ:g} Hz control steps; {_RATES}")
+    _check(_whole_steps(f.telemetry_hz, hz), w, f"[flight] telemetry_hz = {f.telemetry_hz:g} is "
+           f"not a row every whole number of {hz:g} Hz control steps; {_rates(hz)}")
     _check(a.kind in ("uniform", "turbulent"), w,
            f"[atmosphere] kind = {a.kind!r}; choose 'uniform' or 'turbulent'")
     _check(a.severity in SEVERITIES, w,
@@ -219,10 +273,10 @@ def validate(s: Scenario) -> None:
     _check_gusts(s)
     _check(c.kind in CONTROLLERS, w, f"[controller] kind = {c.kind!r}; choose one of "
            f"{', '.join(CONTROLLERS)}")
-    _check(_whole_steps(c.gain_update_hz), w, f"[controller] gain_update_hz = "
-           f"{c.gain_update_hz:g} is not an update every whole number of {CONTROL_HZ:g} Hz "
-           f"control steps; {_RATES}")
-    _check(c.kind == "sdre" or c.gain_update_hz == CONTROL_HZ, w,
+    _check(c.gain_update_hz is None or _whole_steps(c.gain_update_hz, hz), w,
+           f"[controller] gain_update_hz = {c.update_hz:g} is not an update every whole "
+           f"number of {hz:g} Hz control steps; {_rates(hz)}")
+    _check(c.kind == "sdre" or c.update_hz == hz, w,
            "[controller] gain_update_hz applies to SDRE only; FPRE propagates P every step "
            "and LQR solves it once")
     s.maneuver.check(s)  # last: a maneuver's checks take the rest as checked (the wind)
@@ -239,7 +293,7 @@ def _check_gusts(s: Scenario) -> None:
     """Each [[atmosphere.gusts]] within the flight and below GUST_MAX_MPS, and one at a time:
     JSBSim flies one cosine gust at a time and samples it up to its end, so the next starts
     at least one control step later (as JSBSimAircraft.set_gusts counts steps)."""
-    w, dt, flight_s = s.name, 1.0 / CONTROL_HZ, s.flight.duration_s
+    w, dt, flight_s = s.name, 1.0 / s.control_hz, s.flight.duration_s
     gusts = s.atmosphere.gusts
     for n, g in enumerate(gusts, 1):
         at = f"[[atmosphere.gusts]] {n}:"
