@@ -91,6 +91,7 @@ def source(name: str):
 def load_all() -> dict[str, Claim]:
     """Every claim: importing the examples registers theirs."""
     from flightfaux.apps.examples import registry
+    import flightfaux.apps.thesis_flights  # noqa: F401
 
     registry.available()
     return dict(CLAIMS)

@@ -48,6 +48,7 @@ class FlightMonitor:
         self.steps = self.saturated = 0  # steps from the settle time on, and saturated ones
         self.limits = None if limits is None else np.array(limits, dtype=float)
         self.at_limit = np.zeros((2, len(INPUTS)), dtype=np.int64)  # steps at lo, at hi
+        self.flown = 0  # every step flown
         self._drift = np.zeros(2)  # the wind integrated so far: north, east
         self._last_saturated_s = -math.inf
         self._kept: dict[str, list[np.ndarray]] = {k: [] for k in ("h", "beta", "bank", "n", "e")}
@@ -61,8 +62,9 @@ class FlightMonitor:
         late = t >= self.settle_s
         self.steps += int(late.sum())  # the steps measured: from the settle time on
         self.saturated += int(sat[late].sum())
-        if self.limits is not None:
-            u = rows[late][:, [c[name] for name in INPUTS]]
+        self.flown += len(rows)
+        if self.limits is not None:  # every step flown: a flight that ends early has its record
+            u = rows[:, [c[name] for name in INPUTS]]
             tol = AT_LIMIT * (self.limits[1] - self.limits[0])
             self.at_limit[0] += (u <= self.limits[0] + tol).sum(axis=0)
             self.at_limit[1] += (u >= self.limits[1] - tol).sum(axis=0)
@@ -126,9 +128,9 @@ class FlightMonitor:
             "bank_error_rms_deg": stat("bank", lambda a: np.degrees(np.sqrt(np.mean(a ** 2)))),
             # of the steps from the settle time on, as the errors; None when there are none
             "saturation_fraction": self.saturated / self.steps if self.steps else None,
-            # per input, the percentage of those steps at its lower and at its upper limit
+            # per input, the percentage of every step flown at its lower and its upper limit
             **({"saturation_percent": {
-                name: {"at_min": 100.0 * lo / self.steps, "at_max": 100.0 * hi / self.steps}
+                name: {"at_min": 100.0 * lo / self.flown, "at_max": 100.0 * hi / self.flown}
                 for name, lo, hi in zip(INPUTS, *self.at_limit.tolist())}}
-               if self.limits is not None and self.steps else {}),
+               if self.limits is not None and self.flown else {}),
         }

@@ -1,0 +1,277 @@
+"""Chapter 7's flights with the thesis's own weights, and the claims of Sections 7.4-7.5.
+
+The source "7" flies the thesis's two cases (coordinated-turn: uniform air;
+coordinated-turn-turbulent: light turbulence) with both laws (SDRE, FPRE) and the weights
+(7.46)-(7.49), at the weight set's control rate, and the same four with flightfaux's
+weights for comparison.  Each flight is reduced to the quantities of its figures (the
+ranges of h, the track, the Euler angles, alpha, beta, u v w, p q r, the surfaces and
+thrust over the whole flight) and its saturation per input.
+
+It also linearises the dual loop, as flown (the laws' gains frozen at the trim of straight
+and level flight at 40 m/s, 1000 m), about that trim: :func:`cascade_eigenvalues`.  With
+the thesis's weights the outer loop's poles (-2.6e3 to -4.5e3 rad/s) lie far beyond the
+inner loop's roll and yaw poles (-1 to -10 rad/s), and the cascade has an eigenvalue near
++308 rad/s: unstable before any sampling or limit, so no control rate flies it
+(docs/decisions.md, "The thesis's weights").
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from flightfaux import riccati, scenarios
+from flightfaux.apps import claims
+from flightfaux.apps.flight import fly
+from flightfaux.apps.replay import read_telemetry
+from flightfaux.autopilot import dual_loop
+from flightfaux.control.policy import Observation
+from flightfaux.models.tactical_uav import eom, sdc
+from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
+from flightfaux.models.tactical_uav.state import STATE_SIZE, StateIndex
+from flightfaux.models.tactical_uav.trim import level_turn_trim
+
+CASES = {"uniform": "coordinated-turn", "turbulent": "coordinated-turn-turbulent"}
+LAWS = ("sdre", "fpre")
+WEIGHTS = tuple(dual_loop.WEIGHT_SETS)  # ("flightfaux", "thesis")
+TRIM_AIRSPEED_MPS, TRIM_ALTITUDE_M = 40.0, 1000.0
+# The figures' quantities: the telemetry column, its factor to the figure's unit.
+DEG = math.degrees(1.0)
+QUANTITIES = {"h_m": 1.0, "north_m": 1.0, "east_m": 1.0, "phi_deg": DEG, "theta_deg": DEG,
+              "psi_deg": DEG, "alpha_deg": DEG, "beta_deg": DEG, "u_mps": 1.0, "v_mps": 1.0,
+              "w_mps": 1.0, "p_degps": DEG, "q_degps": DEG, "r_degps": DEG,
+              "aileron_deg": DEG, "elevator_deg": DEG, "rudder_deg": DEG, "thrust_n": 1.0,
+              "wind_north_mps": 1.0, "wind_east_mps": 1.0, "wind_down_mps": 1.0}
+_COLUMN = {"phi_deg": "phi_rad", "theta_deg": "theta_rad", "psi_deg": "psi_rad",
+           "alpha_deg": "alpha_rad", "beta_deg": "beta_rad", "p_degps": "p_radps",
+           "q_degps": "q_radps", "r_degps": "r_radps", "aileron_deg": "aileron_rad",
+           "elevator_deg": "elevator_rad", "rudder_deg": "rudder_rad"}
+
+
+def scenario(case: str, law: str, weights: str):
+    """The thesis's case (``CASES``) flown by ``law`` with the weight set ``weights``."""
+    return scenarios.load(CASES[case]).with_overrides(controller=law, weights=weights)
+
+
+def figure_quantities(run_dir: Path) -> dict:
+    """[min, max] of each figure quantity over the flight's telemetry rows (20 Hz, all flown)."""
+    cols, rows = read_telemetry(Path(run_dir) / "telemetry.csv")
+    out = {}
+    for name, factor in QUANTITIES.items():
+        col = rows[:, cols.index(_COLUMN.get(name, name))] * factor
+        out[name] = [float(col.min()), float(col.max())]
+    h_err = rows[:, cols.index("h_m")] - rows[:, cols.index("h_cmd_m")]
+    out["altitude_error_max_m"] = float(np.abs(h_err).max())
+    return out
+
+
+def flight(case: str, law: str, weights: str, out_dir: Path):
+    """Fly one case and return its summary's numbers and its figure quantities."""
+    s = fly(scenario(case, law, weights), out_dir)
+    keep = ("completed", "failure", "flown_s", "control_hz", "altitude_error_max_m",
+            "sideslip_max_deg", "bank_error_rms_deg", "turn_radius_m", "saturation_fraction",
+            "saturation_percent")
+    return {**{k: s.get(k) for k in keep}, "figures": figure_quantities(out_dir)}
+
+
+def _observation(x: np.ndarray, reference: np.ndarray, k: int) -> Observation:
+    """The measurement of x = [u v w p q r phi theta psi h] in still air."""
+    y = np.zeros(STATE_SIZE)
+    y[StateIndex.u:StateIndex.r + 1] = x[:6]
+    y[[StateIndex.phi, StateIndex.theta, StateIndex.psi, StateIndex.h_m]] = x[6:]
+    airspeed = float(np.linalg.norm(x[:3]))
+    y[StateIndex.alpha_rad] = math.atan2(x[2], x[0])
+    y[StateIndex.beta_rad] = math.asin(x[1] / airspeed)
+    y[StateIndex.airspeed_mps] = airspeed
+    return Observation(k, 0.0, y, y, reference, None, None)
+
+
+def cascade_eigenvalues(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV()):
+    """Eigenvalues of the dual loop closed about the trim of straight and level flight, the
+    laws' gains frozen there (the LQR law of :func:`dual_loop.autopilot`, whose gains are
+    solved at its first step), on the equations of motion (7.1)-(7.10): the Jacobian by
+    central differences."""
+    rho = isa_density_kgpm3(TRIM_ALTITUDE_M)
+    trim = level_turn_trim(params, TRIM_AIRSPEED_MPS, 0.0, rho)
+    reference = dual_loop.reference_table(params, rho, [0.0], [0.0], [TRIM_ALTITUDE_M],
+                                          TRIM_AIRSPEED_MPS)[0]
+    x0 = np.concatenate([trim.x_in, [0.0, trim.theta_rad, 0.0, TRIM_ALTITUDE_M]])
+    policy = dual_loop.autopilot("lqr", params, rho, 1e-3, weights=weights, compiled=False)
+    policy(_observation(x0, reference, 0))  # step 0 solves the gains at the trim
+
+    def closed_loop(x):
+        return eom.rhs(params, x, policy(_observation(x, reference, 1)), rho)
+
+    # Central differences with steps of 1e-6 relative: truncation ~1e-12 and rounding ~1e-10
+    # against eigenvalues from 1e-2 to 1e3 rad/s.
+    J = np.empty((10, 10))
+    for i in range(10):
+        h = 1e-6 * max(1.0, abs(x0[i]))
+        e = np.zeros(10)
+        e[i] = h
+        J[:, i] = (closed_loop(x0 + e) - closed_loop(x0 - e)) / (2.0 * h)
+    return np.linalg.eigvals(J)
+
+
+def loop_poles(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV()) -> dict:
+    """Each loop's own closed-loop poles at that trim, A - B K with K of the CARE (2.10)."""
+    rho = isa_density_kgpm3(TRIM_ALTITUDE_M)
+    trim = level_turn_trim(params, TRIM_AIRSPEED_MPS, 0.0, rho)
+    A_in, B_in = sdc.inner_sdc(sdc.sdc_constants(params, rho), trim.x_in)
+    A_out, B_out, _ = dual_loop.outer_matrices(np.array([0.0, trim.theta_rad, 0.0, 1000.0]),
+                                               trim.x_in[:1], np.zeros(0))
+    out = {}
+    for name, A, B, R1, R2 in (("inner", A_in, B_in, weights.R1_in, weights.R2_in),
+                               ("outer", A_out, B_out, weights.R1_out, weights.R2_out)):
+        P = riccati.care(A, B, np.diag(R1), np.diag(R2))
+        out[name] = np.linalg.eigvals(A - B @ (np.diag(1.0 / np.array(R2)) @ B.T @ P))
+    return out
+
+
+@claims.source("7")
+def run(out_dir) -> dict:
+    """The four thesis flights with each weight set, and the dual loop's poles at trim."""
+    out_dir = Path(out_dir)
+    summary = {"title": "Chapter 7: dual-loop SDRE/FPRE autopilot, thesis weights",
+               "flights": {}, "poles": {}}
+    for w in WEIGHTS:
+        ws = dual_loop.WEIGHT_SETS[w]
+        cascade = cascade_eigenvalues(ws)
+        poles = loop_poles(ws)
+        summary["poles"][w] = {
+            "cascade_max_real": float(cascade.real.max()),
+            "inner_fastest": float(np.abs(poles["inner"]).max()),
+            "inner_slowest": float(np.abs(poles["inner"]).min()),
+            "outer_fastest": float(np.abs(poles["outer"]).max()),
+            "outer_slowest": float(np.abs(poles["outer"]).min())}
+        summary["flights"][w] = {f"{case}-{law}": flight(case, law, w, out_dir / f"{w}-{case}-{law}")
+                                 for case in CASES for law in LAWS}
+    (out_dir / "thesis_flights.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+# ---- the claims -------------------------------------------------------------------------
+
+TEST = "tests/autopilot/test_thesis_weights.py"
+UNSTABLE = (f"{TEST}::test_the_thesis_weights_make_the_dual_loop_unstable_at_trim")
+WHY = ("the thesis's weights (7.46)-(7.49) make the dual loop unstable at trim: outer poles "
+       "to -4.5e3 rad/s over inner roll/yaw poles of -1 to -10 rad/s give the linearised "
+       "cascade an eigenvalue near +308 rad/s, so it departs at every control rate tried "
+       "(120 Hz-20 kHz; docs/decisions.md, 'The thesis's weights')")
+
+
+def _range(f: dict, name: str, fmt: str = ".1f") -> str:
+    lo, hi = f["figures"][name]
+    return f"{lo:{fmt}} to {hi:{fmt}}"
+
+
+def _ending(f: dict) -> str:
+    return ("completed 120 s" if f["completed"] else
+            f"ended at {f['flown_s']:.1f} s ({f['failure']})")
+
+
+def _both(quantities):
+    """finds(summary) for a figure: the thesis weights' ending and the quantities, and the
+    flightfaux weights' quantities, of one case and law."""
+    def finds(case_law: str):
+        def text(summary):
+            th, ff = (summary["flights"][w][case_law] for w in ("thesis", "flightfaux"))
+            return (f"thesis weights at {th['control_hz']:g} Hz: {_ending(th)}; "
+                    + ", ".join(f"{n} {_range(th, n)}" for n in quantities)
+                    + f". flightfaux weights: {_ending(ff)}; "
+                    + ", ".join(f"{n} {_range(ff, n)}" for n in quantities))
+        return text
+    return finds
+
+
+FIGURES = (  # (first figure number for SDRE uniform, what the figure's axes show, quantities)
+    (3, "h held at 1000 m on a 990-1010 m axis; the XY track a circle within X -100 to 200 m, "
+        "Y -100 to 500 m", ("h_m", "north_m", "east_m")),
+    (4, "phi 0-40 deg, theta 0-5 deg, psi growing to 1000-2000 deg; alpha 0-5 deg, beta "
+        "within +-5 deg", ("phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg")),
+    (5, "u 20-50 m/s, v within +-5, w 0-5 (+-10 in turbulence) m/s; p 0-40 (FPRE 0-20) "
+        "deg/s, q and r 0-10 deg/s", ("u_mps", "v_mps", "w_mps", "p_degps", "q_degps",
+                                       "r_degps")),
+    (6, "surfaces within +-10 deg but the rudder (SDRE +-50 deg, FPRE +-5 deg); thrust 0-150 "
+        "N, reaching its limit in turbulence", ("aileron_deg", "elevator_deg", "rudder_deg",
+                                                "thrust_n")),
+)
+# The figure numbers of each case and law: SDRE 7.3-7.6 (uniform), 7.8-7.11 (turbulent);
+# FPRE 7.12-7.15, 7.16-7.19.
+FIRST = {("uniform", "sdre"): 3, ("turbulent", "sdre"): 8, ("uniform", "fpre"): 12,
+         ("turbulent", "fpre"): 16}
+
+for (case, law), first in FIRST.items():
+    for offset, (base, said, names) in enumerate(FIGURES):
+        number = first + offset
+        claims.claim(f"7.{number}", "7", f"Fig. 7.{number}",
+                     f"{law.upper()}, {case} air: {said}", _both(names)(f"{case}-{law}"),
+                     verdict="differs", test=UNSTABLE, why=WHY)
+
+
+def _wind(summary):
+    f = summary["flights"]["flightfaux"]["turbulent-sdre"]
+    return "wind " + ", ".join(f"{n} {_range(f, n)} m/s" for n in
+                               ("wind_north_mps", "wind_east_mps", "wind_down_mps"))
+
+
+claims.claim("7.7", "7", "Fig. 7.7", "light turbulence: wind components within -3 to 2 m/s",
+             _wind, verdict="differs", test=f"{TEST}::test_light_turbulence_exceeds_the_thesis_wind",
+             why="JSBSim's light Milspec (Dryden) turbulence at 1000 m has components to 5-6 m/s "
+                 "within 120 s, twice the thesis's; the thesis names neither its turbulence model "
+                 "nor its intensity (docs/decisions.md, 'The thesis's weights')")
+
+
+def _poles(summary):
+    p = summary["poles"]
+    return "; ".join(
+        f"{w}: inner poles {-p[w]['inner_fastest']:.4g} to {-p[w]['inner_slowest']:.3g}, outer "
+        f"{-p[w]['outer_fastest']:.4g} to {-p[w]['outer_slowest']:.3g} rad/s, the cascade's "
+        f"largest real part {p[w]['cascade_max_real']:+.3g} rad/s" for w in ("thesis", "flightfaux"))
+
+
+claims.claim("7.w", "7", "(7.46)-(7.49)", "these weights make the dual loop fly the turn",
+             _poles, verdict="differs", test=UNSTABLE, why=WHY)
+
+
+def _sentence(case: str, law: str):
+    def text(summary):
+        th, ff = (summary["flights"][w][f"{case}-{law}"] for w in ("thesis", "flightfaux"))
+        sat = ff["saturation_percent"]
+        return (f"thesis weights: {_ending(th)}. flightfaux weights: {_ending(ff)}, max |h - "
+                f"h_cmd| {ff['altitude_error_max_m']:.2f} m, max |beta| "
+                f"{ff['sideslip_max_deg']:.2f} deg, radius {ff['turn_radius_m']:.1f} m, thrust "
+                f"at idle {sat['thrust_n']['at_min']:.1f} % / full {sat['thrust_n']['at_max']:.1f} "
+                "% of the steps")
+    return text
+
+
+for sid, (case, law, said) in enumerate((
+        ("uniform", "sdre", "SDRE makes the aircraft fly coordinated turns of the given radius "
+         "at constant altitude and zero sideslip, the actuators within their limits"),
+        ("turbulent", "sdre", "turbulence makes SDRE's responses oscillate, thrust reaches "
+         "saturation, yet the turn, the altitude and nearly zero sideslip are held"),
+        ("uniform", "fpre", "FPRE flies the maneuver at constant altitude and zero sideslip, "
+         "the actuators within their limits"),
+        ("turbulent", "fpre", "turbulence makes FPRE's responses oscillate, yet the turn, the "
+         "altitude and nearly zero sideslip are held")), 1):
+    claims.claim(f"7.s{sid}", "7", "Section 7.5.2" if law == "fpre" else "Section 7.4.1", said,
+                 _sentence(case, law), verdict="differs", test=UNSTABLE, why=WHY)
+
+
+def _thrust(summary):
+    parts = []
+    for w in ("thesis", "flightfaux"):
+        s, f = (summary["flights"][w][f"turbulent-{law}"]["saturation_percent"]["thrust_n"]
+                for law in LAWS)
+        parts.append(f"{w} weights: thrust at a limit SDRE {s['at_min'] + s['at_max']:.1f} %, "
+                     f"FPRE {f['at_min'] + f['at_max']:.1f} % of the steps")
+    return "; ".join(parts)
+
+
+claims.claim("7.s5", "7", "Section 7.5.2.2", "in turbulence FPRE saturates thrust less than SDRE",
+             _thrust, verdict="differs", test=UNSTABLE,
+             why=WHY + "; with flightfaux's weights FPRE idles thrust more often than SDRE")
