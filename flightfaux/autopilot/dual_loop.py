@@ -83,8 +83,10 @@ class Weights:
 
 
 # (7.46)-(7.49); u's 1e2 is dropped from R2,out because u is not an outer input here.
-# Their closed-loop poles reach -1.6e3 (inner) and -4.5e3 rad/s (outer): a 120 Hz loop
-# cannot realise them (|lambda| dt >> 1) and the flight departs within seconds.
+# Their closed-loop poles reach -1.6e3 (inner) and -4.5e3 rad/s (outer), but the inner
+# loop's roll and yaw poles are -1 to -10 rad/s: the dual loop is unstable at trim (an
+# eigenvalue near +308 rad/s) and departs within seconds at any control rate
+# (docs/decisions.md, "The thesis's weights").
 THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2, 1e4, 1e-3),
                          R1_out=(3e4, 2e4, 1e4, 1e4), R2_out=(1e2, 2e3, 1.5e-3, 1.5e-3, 1.5e-3))
 #: The weight sets a scenario names ([controller] weights).

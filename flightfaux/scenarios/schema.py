@@ -28,7 +28,8 @@ CONTROL_HZ = 120.0  # the autopilot's default rate and JSBSim's step
 # control rate each flies at unless [controller] control_hz says otherwise.  The thesis's
 # (7.46)-(7.49) place closed-loop poles near -1.7e3 (inner) and -4.5e3 rad/s (outer): a
 # continuous design realised by a sampled loop needs |lambda| dt well below 1, and 6 kHz
-# gives 0.75 at the fastest (docs/decisions.md, "The thesis's weights").
+# gives 0.75 at the fastest.  (They depart all the same: with them the dual loop itself is
+# unstable; docs/decisions.md, "The thesis's weights".)
 DEFAULT_CONTROL_HZ = {"flightfaux": CONTROL_HZ, "thesis": 6000.0}
 WEIGHT_SETS = tuple(DEFAULT_CONTROL_HZ)
 # The fastest control rate: JSBSim steps once a control step, and a flight keeps every
