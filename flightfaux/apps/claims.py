@@ -59,7 +59,8 @@ class Claim:
 
 
 CLAIMS: dict[str, Claim] = {}
-SOURCES: dict[str, Callable[[Path], dict]] = {}  # runs other than the examples: name -> run(out_dir)
+SOURCES: dict[str, Callable[[Path], dict]] = {}
+SOURCE_MODULES = ("flightfaux.apps.thesis_flights",)  # where the runs other than the examples live  # runs other than the examples: name -> run(out_dir)
 
 
 def claim(id: str, source: str, where: str, thesis: str, finds: Callable[[dict], str], *,
@@ -90,9 +91,13 @@ def source(name: str):
 
 
 def load_all() -> dict[str, Claim]:
-    """Every claim: importing the examples registers theirs."""
+    """Every claim: importing the examples and the modules of SOURCE_MODULES registers theirs."""
+    import importlib
+
     from flightfaux.apps.examples import registry
-    import flightfaux.apps.thesis_flights  # noqa: F401
+
+    for module in SOURCE_MODULES:  # by name: they import this module, which must not import them
+        importlib.import_module(module)
 
     registry.available()
     return dict(CLAIMS)

@@ -42,7 +42,7 @@ from flightfaux.sim.sink import FileError, SinkSet
 log = logging.getLogger(__name__)
 
 BLOCK_STEPS = 600  # steps between hand-overs to the sinks (5 s of flight at 120 Hz)
-LIVE_BLOCK_STEPS = 12  # with a live command source: commands are taken every 0.1 s of flight
+LIVE_BLOCK_S = 0.1  # with a live command source: commands are taken every 0.1 s of flight
 
 
 def step(k, t, parts):
@@ -159,7 +159,7 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
     ``commands``: a source of commands taken between steps (from step 1 on: step 0 is the
     scenario's), :class:`flightfaux.scenarios.commands.Commander`'s ``due(k)``,
     ``next_step(k)``, ``apply(k, command)`` and ``live``; a live one is asked every
-    LIVE_BLOCK_STEPS steps, a log's at each of its steps.
+    LIVE_BLOCK_S of flight (12 steps at 120 Hz), a log's at each of its steps.
     """
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
@@ -185,7 +185,8 @@ def run(plant: Plant, policy, reference, recorder, *, steps: int, sinks: SinkSet
     with signals.as_exceptions():
         try:
             sinks.open(meta or {})
-            block = LIVE_BLOCK_STEPS if getattr(commands, "live", False) else BLOCK_STEPS
+            block = (min(BLOCK_STEPS, max(1, round(LIVE_BLOCK_S / plant.dt_s)))
+                     if getattr(commands, "live", False) else BLOCK_STEPS)
             while k < steps:
                 end = min(steps, k + block)
                 if commands is not None and k > 0:
