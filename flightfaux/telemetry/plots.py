@@ -55,7 +55,7 @@ def states(trajs: dict[str, Trajectory], title: str, command_row: int | None = N
 
 
 def inputs(trajs: dict[str, Trajectory], title: str, error: bool = False):
-    """Control input u (and log10|z| when ``error``) per variant."""
+    """Control input u (and ln |z|, the thesis's "log |z|", when ``error``) per variant."""
     first = next(iter(trajs.values()))
     rows = first.u.shape[1] + (1 if error else 0)
     fig, axes = plt.subplots(rows, 1, figsize=(7, 2.2 * rows + 0.6), sharex=True, squeeze=False)
@@ -64,11 +64,12 @@ def inputs(trajs: dict[str, Trajectory], title: str, error: bool = False):
         for j in range(tr.u.shape[1]):
             axes[j, 0].plot(k, tr.u[:, j], label=label, lw=1)
         if error and tr.z is not None:
-            axes[-1, 0].plot(k, np.log10(np.abs(tr.z[:, 0]) + 1e-16), label=label, lw=1)
+            with np.errstate(divide="ignore"):  # an exact zero error plots as -inf, i.e. not at all
+                axes[-1, 0].plot(k, np.log(np.abs(tr.z[:, 0])), label=label, lw=1)
     for j, name in enumerate(first.input_names):
         axes[j, 0].set_ylabel(name)
     if error:
-        axes[-1, 0].set_ylabel("log|z|")
+        axes[-1, 0].set_ylabel("ln |z|")
     for ax in axes[:, 0]:
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(_time_axis(first, 1)[1])
@@ -97,7 +98,7 @@ def pareto(curves: dict[str, tuple[np.ndarray, np.ndarray]], title: str, log: bo
 
 
 def series(t, curves: dict[str, np.ndarray], title: str, ylabel: str, xlabel: str = "Time (sec)"):
-    """Generic curves against a common axis (e.g. log||P(t) - P||, spectral abscissa)."""
+    """Generic curves against a common axis (e.g. ln ||P(t) - P||, spectral abscissa)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for label, y in curves.items():
         ax.plot(t[: len(y)], y, label=label, lw=1)
