@@ -15,6 +15,7 @@ Deviation from the printed (3.65): the thesis prints Bcont = [0 0 0 1]^T, which
 is (3.64) only if m2 = 1 kg; this module follows (3.64), Bcont = [0 0 0 1/m2]^T,
 so that u is the force f in newtons (with m2 = 0.5 kg the input gain is twice
 the printed one; D1cont = [0 1/m1 0 0]^T equals the printed one since m1 = 1 kg).
+``printed_B=True`` builds the printed (3.65) instead, for comparison.
 
 The thesis describes the flexible mode as "damped natural frequency 2.45 rad/s,
 damping ratio 7.5%".  The eigenvalues of Acont are 0, 0 (rigid-body motion) and
@@ -38,8 +39,11 @@ H = np.array([[1.0, 0.0, 0.0, 0.0]])
 
 
 def model(*, m1_kg: float = 1.0, m2_kg: float = 0.5, k_n_per_m: float = 2.0,
-          b_n_s_per_m: float = 0.3) -> PseudoLinearModel:
-    """The continuous-time two-mass system (3.65), defaults from Example 3.1."""
+          b_n_s_per_m: float = 0.3, printed_B: bool = False) -> PseudoLinearModel:
+    """The continuous-time two-mass system (3.65), defaults from Example 3.1.
+
+    ``printed_B``: Bcont = [0 0 0 1]^T as printed, instead of (3.64)'s [0 0 0 1/m2]^T.
+    """
     if not (m1_kg > 0 and m2_kg > 0):
         raise ValueError(f"masses must be positive, got m1_kg={m1_kg}, m2_kg={m2_kg}")
     k1, b1, k2, b2 = k_n_per_m / m1_kg, b_n_s_per_m / m1_kg, k_n_per_m / m2_kg, b_n_s_per_m / m2_kg
@@ -47,7 +51,7 @@ def model(*, m1_kg: float = 1.0, m2_kg: float = 0.5, k_n_per_m: float = 2.0,
          [-k1, -b1, k1, b1],
          [0.0, 0.0, 0.0, 1.0],
          [k2, b2, -k2, -b2]]
-    return lti_model("two_mass", A, [0.0, 0.0, 0.0, 1.0 / m2_kg],
+    return lti_model("two_mass", A, [0.0, 0.0, 0.0, 1.0 if printed_B else 1.0 / m2_kg],
                      D1=[0.0, 1.0 / m1_kg, 0.0, 0.0], H=H, C=H,
                      state_names=("q1_m", "q1dot_mps", "q2_m", "q2dot_mps"),
                      input_names=("f_n",), disturbance_names=("d_n",),

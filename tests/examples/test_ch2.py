@@ -8,6 +8,7 @@ import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
+from flightfaux.apps.claims import REGULATION_FRACTION, RICCATI_GAP
 from flightfaux.apps.examples import ch2
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.apps.examples.riccati_curves import bpre_schedule, sampled_loop_step
@@ -79,7 +80,7 @@ def test_sampled_loop_step_is_what_keeps_a_held_input_stable():
 
 
 def test_example_2_1_theorem_1_gap_shrinks_as_tf_grows():
-    variants, _, _ = ch2.theorem_curves("bpre")
+    variants, _, _, _ = ch2.theorem_curves("bpre")
     for eq in ("2.30", "2.31"):
         gaps = [variants[f"{eq} tf={tf}"]["final_error"] for tf in (5, 10, 15)]
         # (2.21); the 1e-15 floor is round-off of ||P||, reached by plant (2.31) at tf = 15.
@@ -91,11 +92,24 @@ def test_example_2_1_theorem_1_gap_shrinks_as_tf_grows():
 
 
 def test_example_2_3_fpre_law_follows_the_closed_form_and_converges():
-    variants, _, _ = ch2.theorem_curves("fpre", horizons=(10.0,))
+    variants, _, _, _ = ch2.theorem_curves("fpre", horizons=(10.0,))
     for v in variants.values():
         # One RK4 step of 0.01 s per control step, against (2.48): local error ~ (h/tau)^5.
         assert v["law_vs_closed_form"] < 1e-6
-        assert v["converged"]
+        assert v["converged"] and v["P_gap_at_end"] < RICCATI_GAP
+
+
+def test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes():
+    # Figs. 2.1 and 2.3 read with Matlab's default limits: the curves' extremes lie in the
+    # outer tick intervals.  log10 would put (2.31)'s minimum at -17, not in [-40, -30).
+    _, _, _, bpre = ch2.theorem_curves("bpre")
+    _, _, _, fpre = ch2.theorem_curves("fpre", horizons=(10.0,))
+    assert ch2.fills_axis(*bpre["2.30"], (-30.0, 10.0), 10.0)
+    assert ch2.fills_axis(*bpre["2.31"], (-40.0, 10.0), 10.0)
+    assert ch2.fills_axis(*fpre["2.30"], (-15.0, 5.0), 5.0)
+    assert ch2.fills_axis(*fpre["2.31"], (-40.0, 10.0), 10.0)
+    # Example 2.3's mirror image, as the example reports it (closed forms; 1e-12 is round-off).
+    assert max(ch2.mirror_gap(("2.30", "2.31"), 10.0).values()) < 1e-12
 
 
 def test_example_2_2_proposition_2_as_the_thesis_states():
@@ -114,9 +128,17 @@ def test_example_2_4_proposition_4_as_found():
     fails = ch2.proposition_margins("fpre", "2.63", lti.THESIS_P0["2.66"])
     assert holds["condition_holds"] and holds["P_t_below_P"] and holds["bound_below_P_t"]
     assert not fails["condition_holds"] and fails["P_t_below_P"] and not fails["bound_below_P_t"]
-    # The thesis says [0, 2.4] s; the closed form gives one interval from t = 0+ to 2.27 s.
+    # The thesis says [0, 2.4] s; the closed form gives one interval from t = 0+ to 2.27 s
+    # (on the 0.01 s grid) ...
     [[start, end]] = fails["violation_intervals_s"]
-    assert start <= 0.011 and 2.2 <= end <= 2.4
+    assert start <= 0.011 and 2.25 <= end <= 2.29
+    # ... and an adaptive integration of (2.46) puts the sign change of lambda_min(P(t) - P0)
+    # in the same place: P0 <= P(t) already holds at 2.3 s and on to 2.4 s.
+    A, B = ch2._matrices(lti.plant("2.63"))
+    P0 = lti.THESIS_P0["2.66"]
+    t = np.array([2.2, 2.3, 2.35, 2.4])
+    margin = ch2.lambda_min(integrate(A, B, P0, (0.0, 2.4), t, +1) - P0)
+    assert margin[0] < 0 and np.all(margin[1:] > 0)
 
 
 def test_example_2_5_are_is_the_printed_2_93():
@@ -135,7 +157,7 @@ def pendulum():
 def test_example_2_5_every_controller_regulates_and_P_plus_I_is_the_best_fpre(pendulum):
     x0 = lti.X0["2.92"]
     for name, tr in pendulum.items():
-        assert tr.completed and tr.final_state_norm() < ch2.X_TOL * np.linalg.norm(x0), name
+        assert tr.completed and tr.final_state_norm() < REGULATION_FRACTION * np.linalg.norm(x0), name
     cost = {k: (tr.state_cost(np.eye(4)), tr.control_cost()) for k, tr in pendulum.items()}
     for worse in ("FPRE P0=I", "FPRE P0=0"):
         assert all(b < w for b, w in zip(cost["FPRE P0=P+I"], cost[worse]))
@@ -153,6 +175,28 @@ def test_example_2_5_lyapunov_derivative_formula_and_its_initial_sign(pendulum):
     # With P0 = 0, Vdot(0) = x0^T R1 x0 > 0: no Lyapunov decrease at the start (Fig. 2.9 (b)).
     assert Vdot[0] == pytest.approx(lti.X0["2.92"] @ lti.X0["2.92"], rel=1e-12)
     assert np.all(Vdot[-100:] <= 0)
+    # The other two initial conditions too have Vdot > 0 early on (Fig. 2.9 (b)'s initial
+    # interval): P0 = I from t = 0, P0 = P + I for a few hundredths of a second after 0.02 s.
+    P = ch2.pendulum_are()
+    for name, P0 in (("FPRE P0=I", np.eye(4)), ("FPRE P0=P+I", P + np.eye(4))):
+        tr = pendulum[name]
+        _, Vdot = ch2.lyapunov(tr, A, B, np.eye(4), 1.0, P0)
+        rising = ch2.intervals(tr.t, Vdot > 0)
+        assert rising and rising[0][0] < 0.1, name
+
+
+def test_example_2_5_ln_gap_reaches_the_bottom_of_fig_2_7():
+    # Closed forms (2.20), (2.48) of the example's curves: both panels' minima lie in the
+    # lowest tick interval [-30, -20) of Fig. 2.7.
+    A, B = ch2._matrices(lti.inverted_pendulum())
+    I4, P = np.eye(4), ch2.pendulum_are()
+    t = ch2._grid(15.0, 0.01)
+    bpre = [ch2.log_gap(riccati.bpre_closed_form(A, B, I4, 1.0, Pf, ch2._grid(tf, 0.01), tf), P)
+            for Pf in (I4, 0 * I4) for tf in (5.0, 10.0, 15.0)]
+    fpre = [ch2.log_gap(riccati.fpre_closed_form(A, B, I4, 1.0, P0, t), P)
+            for P0 in (I4, 0 * I4, P + I4)]
+    for curves in (bpre, fpre):
+        assert -30.0 <= ch2.finite_range(*curves)[0] < -20.0
 
 
 def test_example_2_5_pareto_claims():
@@ -184,6 +228,15 @@ def test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers():
     [[start, end]] = fpre["unstable_intervals_s"]
     assert start == 0.0 and 1.4 <= end <= 2.0
     assert fpre["traj"].final_state_norm() < 1e-4
+    # The levels of Figs. 2.10 (c)-(f), 2.11 (b), (c): the curves fill the thesis's axes.
+    assert ch2.fills_axis(*ch2.finite_range(short["log_gap"]), (-2.0, 6.0), 2.0)  # far from P
+    for res in (long_, fpre):
+        assert ch2.fills_axis(*ch2.finite_range(res["log_gap"]), (-30.0, 10.0), 10.0)
+    for res in (short, long_, fpre):
+        assert ch2.fills_axis(*ch2.finite_range(res["spectral_abscissa"]), (-2.0, 6.0), 2.0)
+    # The BPRE states stay inside Fig. 2.10 (a), (b)'s axes.
+    assert -6.0 <= short["traj"].x.min() and short["traj"].x.max() <= 4.0
+    assert np.abs(long_["traj"].x).max() <= 4.0
 
 
 def test_example_2_6_fpre_transient_matches_an_adaptive_integration():
@@ -203,7 +256,17 @@ def test_example_2_6_fpre_transient_matches_an_adaptive_integration():
     # first-order hold error ~ 0.5 * 0.01 * 50 relative, so 5 % of the peak.
     peak = np.max(np.abs(sol.y[:2]))
     assert np.max(np.abs(tr.x[:301].T - sol.y[:2])) < 0.05 * peak
-    assert 14.0 < peak < 18.0  # far below the +-300 axis of the thesis's Fig. 2.11 (a)
+    # The claim 2.6d differs: the printed data's transient peaks at 16, far below the +-300
+    # axis of Fig. 2.11 (a); the example's own adaptive run (max_step 0.01 s) agrees.
+    assert 14.0 < peak < 18.0
+    assert ch2.fpre_transient_peak(1.0) == pytest.approx(peak, rel=0.02)
+    # R2 = 10 gives the +-300 scale (peak 251), but then BPRE tf = 3 s turns unstable at
+    # 0.8 s, where Fig. 2.10 (e) (drawn with R2 = 1) shows 1.4 s.
+    assert 200.0 < ch2.fpre_transient_peak(10.0) < 300.0
+    t = ch2._grid(3.0, 0.01)
+    Ps = riccati.bpre_closed_form(A, B, R1, np.array([[10.0]]), np.zeros((2, 2)), t, 3.0)
+    [[onset, _]] = ch2.intervals(t, ch2.spectral_abscissa(A, B, np.array([[10.0]]), Ps) > 0)
+    assert 0.7 < onset < 0.9
 
 
 def test_run_example_2_2_writes_summary_and_figures(tmp_path):

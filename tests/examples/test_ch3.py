@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from flightfaux import riccati
+from flightfaux.apps.claims import RICCATI_GAP, TRACKING_FRACTION
 from flightfaux.apps.examples import ch3
+from flightfaux.apps.examples.ch2 import fills_axis
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.control import InternalModelControl
 from flightfaux.models import two_mass
@@ -28,9 +30,9 @@ def test_command_following_error_tends_to_zero_for_are_and_fpre(runs):
     for kind, tr in trajs.items():
         assert tr.completed, kind
         peaks = window_peaks(tr)
-        # (3.54) / (3.93): z -> 0 despite the harmonic disturbance; from 1 m-scale
-        # errors to below Z_TOL = 1e-6 m over 500 steps, and still shrinking.
-        assert peaks[-1] < ch3.Z_TOL, kind
+        # (3.54) / (3.93): z -> 0 despite the harmonic disturbance: below 1 % of the 0.5 m
+        # command over the last 10 % of the run (it is at 1e-7 m there), and still shrinking.
+        assert np.abs(tr.z[-50:, 0]).max() < TRACKING_FRACTION * ch3.COMMAND_AMPLITUDE_M, kind
         assert np.all(np.diff(np.log(peaks[2:])) < 0), kind
 
 
@@ -50,8 +52,11 @@ def test_fpre_Pa_converges_to_the_dare_solution_and_is_what_the_law_used():
     Pa, gaps = ch3.fpre_gap()
     Aa, Ba = ch3.augmented_plant()
     assert riccati.dare_residual(Pa, Aa, Ba, np.eye(8), np.eye(1)) < 1e-10
-    # Fig. 3.5: from ||Pa,0 - Pa|| = 5e5 down to the round-off floor of ||Pa|| (~5e5 * 1e-10).
-    assert gaps[0] > 1e5 and gaps[-1] < 1e-9 * np.linalg.norm(Pa, 2)
+    # Fig. 3.5: from ||Pa,0 - Pa|| = 5e5 (ln 13.1, in the axis's top interval (10, 15]) down
+    # to the round-off floor of ||Pa|| (~5e5 * 1e-13; the thesis's floor, above -10, is that
+    # of its reference Pa), far below the RICCATI_GAP meaning of converged.
+    assert 10.0 < np.log(gaps[0]) <= 15.0
+    assert gaps[-1] < 1e-9 * np.linalg.norm(Pa, 2) < RICCATI_GAP * np.linalg.norm(Pa, 2)
     assert np.all(np.diff(np.log(gaps[:300])) < 0)  # exponential convergence before the floor
     # The controller's own Pa,k after 500 steps is the same recursion.
     model = two_mass.model().euler(two_mass.TS_S)
@@ -63,6 +68,26 @@ def test_fpre_Pa_converges_to_the_dare_solution_and_is_what_the_law_used():
     for _ in range(ch3.STEPS):
         P = riccati.fpre_discrete_step(P, Aa, Ba, np.eye(8), np.eye(1))
     np.testing.assert_allclose(law.P, P, rtol=1e-12, atol=1e-12 * np.abs(P).max())
+
+
+@pytest.fixture(scope="module")
+def levels():
+    """ln|z| range of each loop, for (3.64)'s B and the printed B."""
+    return {(fb, printed): {k: ch3.error_levels(tr)["ln_z_range"] for k, tr in
+                            ch3.two_mass_runs(fb, printed_B=printed).items()}
+            for fb in (False, True) for printed in (False, True)}
+
+
+def test_error_levels_of_figs_3_4_and_3_9(levels):
+    # Fig. 3.4 (b), full state, axis [-30, 0]: reached with (3.64)'s B (lowest samples -22.9),
+    # not with the printed B (-18.9, whose axis would end at -20).
+    for lo, hi in levels[False, False].values():
+        assert fills_axis(lo, hi, (-30.0, 0.0), 10.0)
+    assert all(lo > -20.0 for lo, _ in levels[False, True].values())
+    # Fig. 3.9 (b), output feedback, axis [-20, 10]: the printed B fits it, (3.64)'s undercuts it.
+    for lo, hi in levels[True, True].values():
+        assert fills_axis(lo, hi, (-20.0, 10.0), 10.0)
+    assert all(lo < -20.0 for lo, _ in levels[True, False].values())
 
 
 def test_run_example_3_2_writes_summary_and_figures(tmp_path):

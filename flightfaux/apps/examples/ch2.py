@@ -9,19 +9,25 @@ check them against an independent integration of (2.5) and (2.46).
 Values the thesis leaves open, chosen here (also in each example's notes):
 
 - Examples 2.1-2.4 give no initial state; the closed loops that produce Js
-  and Jc start from x0 = [1, 1] (``X0_CHOSEN``).  Their ``converged`` is the
-  examples' own sense, convergence of P(t) to P: the relative gap
-  ||P(t*) - P|| / ||P|| below ``P_TOL`` at t* = 0 for BPRE (the end that
+  and Jc start from x0 = [1, 1] (``X0_CHOSEN``).  Their ``converged`` is that
+  of a Riccati solution (:data:`~flightfaux.apps.claims.RICCATI_GAP`): the
+  relative gap ||P(t*) - P|| / ||P|| at t* = 0 for BPRE (the end that
   converges as tf grows) and at the end of the horizon for FPRE.
-- Examples 2.5 and 2.6 are judged in the regulation sense: ||x(t_end)|| below
-  ``X_TOL`` times ||x0||.
+- Examples 2.5 and 2.6 are judged in the regulation sense
+  (:data:`~flightfaux.apps.claims.REGULATION_FRACTION`): ||x(t_end)|| below 1 %
+  of ||x0||.
 - The thesis gives no integration step.  The control step is 0.01 s, halved
   until the held input keeps up with the fastest closed-loop pole the run
   meets (:func:`~flightfaux.apps.examples.riccati_curves.sampled_loop_step`): with
   R2 = 0.1 and P0 = P + I the pendulum's FPRE starts with a pole at -262 1/s
   and gets 0.0025 s.  All variants of one R2 share its step.
-- "log" in the thesis's figures is the natural logarithm (Fig. 2.1 (b),
-  tf = 10 s, reaches -30 at t = 0, as ln does here).
+- "log" in the thesis's figures is the natural logarithm: the extremes of every
+  ln||P(t) - P|| curve fall in the first and last tick intervals of the
+  thesis's axes (Fig. 2.1 (b): minimum -39.5 on an axis from -40, Fig. 2.3 (a):
+  -14.2 on one from -15), which log10 would miss by a factor 2.3.
+- A figure's axis is read as Matlab draws it by default: limits on the ticks
+  just outside the data, so the data's extremes lie in the outer tick intervals
+  (:func:`fills_axis`).
 
 What Example 2.5 finds (``pendulum_pareto``): the BPRE curves (Pf = 0 and
 Pf = I) coincide with LQ to about six digits (2.5e-6 relative), because P(t) departs from P
@@ -48,8 +54,10 @@ peaks at |x| ~ 16, confirmed by an adaptive integration of the coupled
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
+from flightfaux.apps.claims import REGULATION_FRACTION, RICCATI_GAP, claim
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -67,13 +75,26 @@ from flightfaux.telemetry import plots
 DT_S = 0.01
 #: Initial state chosen for the closed loops of Examples 2.1-2.4 (the thesis gives none).
 X0_CHOSEN = np.array([1.0, 1.0])
-#: Relative gap ||P(t*) - P|| / ||P|| that counts as "P(t) has converged to P".
-P_TOL = 1e-3
-#: Final state norm, relative to ||x0||, that counts as "the state has converged to zero".
-X_TOL = 1e-3
-#: R2 values of the Pareto sweep of Fig. 2.8: the thesis's range [0.1, 10], R2 = 1 among them;
-#: five, as each point is six 15 s runs (at R2 = 0.1 with a 2.5 ms step).
-PARETO_R2 = tuple(np.logspace(-1.0, 1.0, 5))
+#: R2 values of the Pareto sweep of Fig. 2.8: the thesis's range [0.1, 10], R2 = 1 among them.
+PARETO_R2 = tuple(np.logspace(-1.0, 1.0, 9))
+
+
+def fills_axis(lo: float, hi: float, axis: tuple[float, float], tick: float) -> bool:
+    """True if data spanning [lo, hi] would get the thesis's axis from Matlab's default limits.
+
+    Those limits are the ticks just outside the data, so the data's minimum lies in
+    the lowest tick interval [axis[0], axis[0] + tick) and its maximum in the
+    highest, (axis[1] - tick, axis[1]].
+    """
+    a, b = axis
+    return bool(a <= lo < a + tick and b - tick < hi <= b)
+
+
+def finite_range(*curves) -> list[float]:
+    """[min, max] over the finite values of the curves (an exact zero gap plots nothing)."""
+    values = np.concatenate([np.ravel(c) for c in curves])
+    values = values[np.isfinite(values)]
+    return [float(values.min()), float(values.max())]
 
 
 # ---- quantities the figures plot --------------------------------------------------------
@@ -174,7 +195,7 @@ def _grid(horizon_s: float, dt: float) -> np.ndarray:
 
 
 _NOTE_X0 = (f"x0 = {X0_CHOSEN.tolist()} chosen for the closed loops (the thesis gives none); "
-            f"'converged' means ||P(t*) - P|| / ||P|| < {P_TOL:g}, t* = 0 for BPRE and the end "
+            f"'converged' means ||P(t*) - P|| / ||P|| < {RICCATI_GAP:g}, t* = 0 for BPRE and the end "
             "of the horizon for FPRE; 'log' is the natural logarithm")
 
 
@@ -185,12 +206,13 @@ def theorem_curves(kind: str, plants=("2.30", "2.31"), horizons=(5.0, 10.0, 15.0
     """ln||P(t) - P||: BPRE (2.20) for each tf in ``horizons``, or FPRE (2.48) over the longest.
 
     P(tf) = Pf = 5 I (2.34) for BPRE; P(0) = P0 = 5 I for FPRE.  Returns
-    (variants, figures, trajectories).
+    (variants, figures, trajectories, ranges): ranges[plant] is [min, max] of its
+    finite ln||P(t) - P|| values over every curve.
     """
     if kind not in ("bpre", "fpre"):
         raise ValueError(f"kind must be 'bpre' or 'fpre', got {kind!r}")
     R1, R2, P_end = np.eye(2), np.eye(1), lti.THESIS_PF["2.34"]
-    variants, figures, trajs = {}, {}, {}
+    variants, figures, trajs, ranges = {}, {}, {}, {}
     for eq in plants:
         model = lti.plant(eq)
         A, B = _matrices(model)
@@ -204,7 +226,7 @@ def theorem_curves(kind: str, plants=("2.30", "2.31"), horizons=(5.0, 10.0, 15.0
                 gap = _p_gap(Ps[0], P)
                 name = f"{eq} tf={tf:g}"
                 trajs[name] = tr
-                variants[name] = variant(tr, R1, converged=gap < P_TOL, final_error=gap,
+                variants[name] = variant(tr, R1, converged=gap < RICCATI_GAP, final_error=gap,
                                          Pf=P_end, P_gap_at_t0=gap)
             title = f"BPRE, plant ({eq}): Theorem 1"
         else:
@@ -217,25 +239,43 @@ def theorem_curves(kind: str, plants=("2.30", "2.31"), horizons=(5.0, 10.0, 15.0
             law_vs_closed = float(np.max(np.abs(tr.diagnostics["P_norm"] - closed) / closed))
             gap = _p_gap(Ps[-1], P)
             trajs[eq] = tr
-            variants[eq] = variant(tr, R1, converged=gap < P_TOL, final_error=gap,
+            variants[eq] = variant(tr, R1, converged=gap < RICCATI_GAP, final_error=gap,
                                    P_gap_at_end=gap, law_vs_closed_form=law_vs_closed)
             title = f"FPRE, plant ({eq}): Theorem 2"
         figures[f"{eq}_log_gap"] = plots.series(_grid(max(horizons), dt), curves, title,
                                                 "ln ||P(t) - P||")
-    return variants, figures, trajs
+        ranges[eq] = finite_range(*curves.values())
+    return variants, figures, trajs, ranges
 
 
 @example("2.1", "BPRE solution P(t) converges to the ARE solution as tf grows (Theorem 1)")
 def example_2_1() -> ExampleOutput:
-    variants, figures, trajs = theorem_curves("bpre")
+    variants, figures, trajs, ranges = theorem_curves("bpre")
     return ExampleOutput(variants=variants, figures=figures, trajectories=trajs,
-                         notes=[_NOTE_X0, "Pf = 5 I (2.34); tf = 5, 10, 15 s"])
+                         notes=[_NOTE_X0, "Pf = 5 I (2.34); tf = 5, 10, 15 s"],
+                         extra={"ln_gap_range": ranges})
+
+
+def mirror_gap(plants, horizon_s: float, dt: float = DT_S) -> dict[str, float]:
+    """max_t ||P_FPRE(t) - P_BPRE(horizon - t)|| / ||P||, P0 = Pf = 5 I: Example 2.3's mirror image."""
+    out = {}
+    for eq in plants:
+        A, B = _matrices(lti.plant(eq))
+        R1, R2, P_end = np.eye(2), np.eye(1), lti.THESIS_PF["2.34"]
+        t = _grid(horizon_s, dt)
+        forward = riccati.fpre_closed_form(A, B, R1, R2, P_end, t)
+        backward = riccati.bpre_closed_form(A, B, R1, R2, P_end, t, horizon_s)
+        out[eq] = float(np.max(np.linalg.norm(forward - backward[::-1], 2, axis=(1, 2)))
+                        / np.linalg.norm(riccati.care(A, B, R1, R2), 2))
+    return out
 
 
 @example("2.3", "FPRE solution P(t) converges to the ARE solution as t grows (Theorem 2)")
 def example_2_3() -> ExampleOutput:
-    variants, figures, trajs = theorem_curves("fpre", horizons=(10.0,))
+    variants, figures, trajs, ranges = theorem_curves("fpre", horizons=(10.0,))
     return ExampleOutput(variants=variants, figures=figures, trajectories=trajs,
+                         extra={"ln_gap_range": ranges,
+                                "mirror_of_bpre": mirror_gap(("2.30", "2.31"), 10.0)},
                          notes=[_NOTE_X0, "P0 = 5 I (2.34) over [0, 10] s; law_vs_closed_form "
                                 "is the largest relative difference between ||P||_F of the "
                                 "integrated law and of (2.48)"])
@@ -296,7 +336,7 @@ def _proposition_example(kind: str, eq: str, bounds: dict[str, np.ndarray], labe
         key = f"{label}={name}"
         trajs[key] = tr
         variants[key] = variant(
-            tr, R1, converged=gap < P_TOL, final_error=gap, Pf=bound if kind == "bpre" else None,
+            tr, R1, converged=gap < RICCATI_GAP, final_error=gap, Pf=bound if kind == "bpre" else None,
             **{k: res[k] for k in ("condition_lambda_min", "condition_holds", "bound_below_P",
                                    "P_t_below_P", "bound_below_P_t", "violation_intervals_s")})
         figures[f"{name}_lambda_min"] = plots.series(
@@ -416,7 +456,7 @@ def example_2_5() -> ExampleOutput:
     P = pendulum_are()
     x0 = lti.X0["2.92"]
     trajs = pendulum_runs()
-    tol = X_TOL * np.linalg.norm(x0)
+    tol = REGULATION_FRACTION * np.linalg.norm(x0)
     variants = {name: regulation_variant(tr, I4, tol, Pf=I4 if name == "BPRE Pf=I" else None)
                 for name, tr in trajs.items()}
     figures = {
@@ -432,6 +472,7 @@ def example_2_5() -> ExampleOutput:
                  for pn, Pf in (("I", I4), ("0", 0 * I4)) for tf in (5.0, 10.0, 15.0)}
     P0s = {"P0 = I": I4, "P0 = 0": 0 * I4, "P0 = P + I": P + I4}
     fpre_gaps = {k: log_gap(riccati.fpre_closed_form(A, B, I4, 1.0, P0, t), P) for k, P0 in P0s.items()}
+    gap_ranges = {"BPRE": finite_range(*bpre_gaps.values()), "FPRE": finite_range(*fpre_gaps.values())}
     figures["Fig2.7a_BPRE_log_gap"] = plots.series(t, bpre_gaps, "BPRE", "ln ||P(t) - P||")
     figures["Fig2.7b_FPRE_log_gap"] = plots.series(t, fpre_gaps, "FPRE", "ln ||P(t) - P||")
 
@@ -457,11 +498,12 @@ def example_2_5() -> ExampleOutput:
         notes=[f"R1 = I, R2 = 1, tf = 15 s, control step {dt:g} s (chosen: the thesis gives "
                "none); the Pareto sweep halves the step where an FPRE variant starts with a "
                "fast closed-loop pole",
-               f"'converged' means ||x(15 s)|| < {X_TOL:g} ||x0||; Js of BPRE Pf=I includes "
+               f"'converged' means ||x(15 s)|| < {REGULATION_FRACTION:g} ||x0||; Js of BPRE Pf=I includes "
                "x_f^T x_f, the others have no final weight",
                "BPRE and LQ agree to about six digits in Js and Jc: P(t) leaves P only near tf"],
         extra={"P_are": P, "P_are_printed_2_93": lti.THESIS_P["2.92"], "pareto": pareto,
-               "pareto_claims": pareto_claims(pareto), "Vdot_positive_intervals_s": rising})
+               "pareto_claims": pareto_claims(pareto), "Vdot_positive_intervals_s": rising,
+               "ln_gap_range": gap_ranges})
 
 
 # ---- Example 2.6: transients of BPRE and FPRE on an unstable plant -----------------------
@@ -487,6 +529,30 @@ def transient_runs(dt: float = DT_S) -> dict[str, dict]:
     return out
 
 
+def fpre_transient_peak(R2: float, horizon_s: float = 10.0) -> float:
+    """max_t max_i |x_i(t)| of plant (2.96) under continuous FPRE from P0 = 0, x0 = [3, 2].
+
+    The coupled system xdot = (A - S P) x, Pdot = (2.46) integrated by DOP853 at
+    rtol 1e-10, independently of the sampled loop: its solution is unique (the
+    right-hand side is smooth), so this is the transient the printed data imply.
+    """
+    A, B = _matrices(lti.plant("2.96"))
+    S = B @ B.T / R2
+
+    def f(t, z):
+        x, P = z[:2], z[2:].reshape(2, 2)
+        return np.concatenate([(A - S @ P) @ x, riccati.riccati_rhs(P, A, S, np.eye(2)).ravel()])
+
+    sol = solve_ivp(f, (0.0, horizon_s), np.concatenate([lti.X0["2.96"], np.zeros(4)]),
+                    method="DOP853", rtol=1e-10, atol=1e-10, max_step=0.01)
+    return float(np.max(np.abs(sol.y[:2])))
+
+
+#: Input weights at which the FPRE transient of Example 2.6 is recomputed: the printed 1, and
+#: 10, at which it reaches the scale of Fig. 2.11 (a).
+TRANSIENT_R2 = (1.0, 10.0)
+
+
 @example("2.6", "Unstable plant: BPRE with Pf = 0 and FPRE with P0 = 0, closed-loop transients")
 def example_2_6() -> ExampleOutput:
     runs = transient_runs()
@@ -495,9 +561,11 @@ def example_2_6() -> ExampleOutput:
     for name, res in runs.items():
         tr = res["traj"]
         variants[name] = regulation_variant(
-            tr, np.eye(2), X_TOL * np.linalg.norm(x0),
+            tr, np.eye(2), REGULATION_FRACTION * np.linalg.norm(x0),
             unstable_intervals_s=res["unstable_intervals_s"],
-            peak_state_norm=float(np.max(np.linalg.norm(tr.x, axis=1))))
+            peak_state=float(np.max(np.abs(tr.x))),
+            ln_gap_range=finite_range(res["log_gap"]),
+            spectral_abscissa_range=finite_range(res["spectral_abscissa"]))
         tag = name.replace(" ", "_").replace("=", "")
         figures[f"{tag}_states"] = plots.states({name: tr}, f"{name}: state trajectories")
         figures[f"{tag}_log_gap"] = plots.series(res["t"], {name: res["log_gap"]}, name,
@@ -507,6 +575,149 @@ def example_2_6() -> ExampleOutput:
     return ExampleOutput(
         variants=variants, figures=figures, trajectories={k: v["traj"] for k, v in runs.items()},
         notes=[f"R1 = I, R2 = 1, x0 = [3, 2], control step {DT_S:g} s (chosen); 'converged' "
-               f"means ||x(t_end)|| < {X_TOL:g} ||x0|| (t_end = tf for BPRE)",
+               f"means ||x(t_end)|| < {REGULATION_FRACTION:g} ||x0|| (t_end = tf for BPRE)",
                "the thesis reports A_cl unstable on [1.4, 3] s (BPRE tf = 3), stable on [0, 8] s "
-               "(BPRE tf = 10) and unstable on [0, 2] s (FPRE): see unstable_intervals_s"])
+               "(BPRE tf = 10) and unstable on [0, 2] s (FPRE): see unstable_intervals_s",
+               "fpre_peak_by_R2: the FPRE transient's peak |x_i| from an adaptive integration "
+               "of the coupled (x, P) equations, for the printed R2 = 1 and for R2 = 10"],
+        extra={"fpre_peak_by_R2": {f"{r:g}": fpre_transient_peak(r) for r in TRANSIENT_R2}})
+
+
+# ---- the thesis's claims ------------------------------------------------------------------
+
+T2 = "tests/examples/test_ch2.py::"
+
+
+def _g(x) -> str:
+    return f"{x:.3g}"
+
+
+def _span(r) -> str:
+    return f"[{r[0]:.3g}, {r[1]:.3g}]"
+
+
+def _spans(intervals_s) -> str:
+    return ", ".join(map(_span, intervals_s)) or "nowhere"
+
+
+claim("2.1a", "2.1", "Fig. 2.1, Theorem 1",
+      "for each fixed t, the BPRE P(t) converges to P as tf grows, for the stable plant (2.30) "
+      "and the unstable (2.31)",
+      lambda s: "; ".join(f"({eq}) ||P(0) - P|| / ||P|| at tf = 5, 10, 15 s: " + ", ".join(
+          _g(s["variants"][f"{eq} tf={tf}"]["P_gap_at_t0"]) for tf in (5, 10, 15))
+          for eq in ("2.30", "2.31")),
+      test=T2 + "test_example_2_1_theorem_1_gap_shrinks_as_tf_grows")
+claim("2.1b", "2.1", "Fig. 2.1 (a), (b)",
+      "ln||P(t) - P|| over tf = 5, 10, 15 s spans the axes [-30, 10] for (2.30) and [-40, 10] "
+      "for (2.31) (ticks every 10)",
+      lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
+      test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
+claim("2.2a", "2.2", "Fig. 2.2 (a)",
+      "Pf = (2.43) satisfies (2.35), and Pf <= P(t) < P on [0, 5] s",
+      lambda s: (lambda v: f"lambda_min of (2.35) = {_g(v['condition_lambda_min'])}; P(t) < P: "
+                 f"{v['P_t_below_P']}; Pf <= P(t): {v['bound_below_P_t']}")(s["variants"]["Pf=(2.43)"]),
+      test=T2 + "test_example_2_2_proposition_2_as_the_thesis_states")
+claim("2.2b", "2.2", "Fig. 2.2 (b)",
+      "Pf = (2.44) violates (2.35); P(t) < P on [0, 5] s, and Pf <= P(t) fails on [3.2, 5] s",
+      lambda s: (lambda v: f"lambda_min of (2.35) = {_g(v['condition_lambda_min'])}; P(t) < P: "
+                 f"{v['P_t_below_P']}; Pf <= P(t) fails on {_spans(v['violation_intervals_s'])} s")(
+          s["variants"]["Pf=(2.44)"]),
+      test=T2 + "test_example_2_2_proposition_2_as_the_thesis_states")
+claim("2.3a", "2.3", "Fig. 2.3, Theorem 2",
+      "the FPRE P(t) from P0 = 5 I converges to P as t grows, for (2.30) and (2.31)",
+      lambda s: "; ".join(f"({eq}) ||P(10 s) - P|| / ||P|| = {_g(s['variants'][eq]['P_gap_at_end'])}, "
+                          f"integrated law against (2.48): {_g(s['variants'][eq]['law_vs_closed_form'])}"
+                          for eq in ("2.30", "2.31")),
+      test=T2 + "test_example_2_3_fpre_law_follows_the_closed_form_and_converges")
+claim("2.3b", "2.3", "p. 28 (Example 2.3)",
+      "on [0, 10] s the FPRE solution is the mirror image of the BPRE solution with tf = 10 s",
+      lambda s: "max ||P_FPRE(t) - P_BPRE(10 - t)|| / ||P||: " + ", ".join(
+          f"({eq}) {_g(v)}" for eq, v in s["mirror_of_bpre"].items()),
+      test=T2 + "test_closed_forms_2_20_and_2_48_match_integration_and_each_other")
+claim("2.3c", "2.3", "Fig. 2.3 (a), (b)",
+      "ln||P(t) - P|| spans the axes [-15, 5] for (2.30) (ticks every 5) and [-40, 10] for (2.31)",
+      lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
+      test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
+claim("2.4a", "2.4", "Fig. 2.4 (a)",
+      "P0 = (2.65) satisfies (2.58), and P0 <= P(t) < P on [0, 5] s",
+      lambda s: (lambda v: f"lambda_min of (2.58) = {_g(v['condition_lambda_min'])}; P(t) < P: "
+                 f"{v['P_t_below_P']}; P0 <= P(t): {v['bound_below_P_t']}")(s["variants"]["P0=(2.65)"]),
+      test=T2 + "test_example_2_4_proposition_4_as_found")
+claim("2.4b", "2.4", "Fig. 2.4 (b)",
+      "P0 = (2.66) violates (2.58); P(t) < P on [0, 5] s, and P0 <= P(t) fails on [0, 2.4] s",
+      lambda s: (lambda v: f"lambda_min of (2.58) = {_g(v['condition_lambda_min'])}; P(t) < P: "
+                 f"{v['P_t_below_P']}; P0 <= P(t) fails on {_spans(v['violation_intervals_s'])} s")(
+          s["variants"]["P0=(2.66)"]),
+      verdict="differs",
+      why="the violation ends at 2.27 s, not 2.4 s: lambda_min(P(t) - P0) of the closed form "
+          "(2.48), confirmed by an adaptive integration of (2.46), changes sign there, so "
+          "P0 <= P(t) holds on (2.27, 2.4] s; the other statements hold (docs/examples.md, 2.4)",
+      test=T2 + "test_example_2_4_proposition_4_as_found")
+claim("2.5a", "2.5", "Figs. 2.5, 2.6",
+      "LQ, BPRE (Pf = I, 0, tf = 15 s) and FPRE (P0 = I, 0, P + I) bring the pendulum upright",
+      lambda s: "||x(15 s)|| / ||x0||: " + ", ".join(
+          f"{k} {_g(v['final_error'] / np.linalg.norm(lti.X0['2.92']))}" for k, v in s["variants"].items()),
+      test=T2 + "test_example_2_5_every_controller_regulates_and_P_plus_I_is_the_best_fpre")
+claim("2.5b", "2.5", "p. 38",
+      "FPRE with P0 = P + I gives a better response than P0 = I and P0 = 0",
+      lambda s: "Js / Jc: " + ", ".join(f"{k} {_g(s['variants'][k]['Js'])} / {_g(s['variants'][k]['Jc'])}"
+                                        for k in ("FPRE P0=P+I", "FPRE P0=I", "FPRE P0=0")),
+      test=T2 + "test_example_2_5_every_controller_regulates_and_P_plus_I_is_the_best_fpre")
+claim("2.5c", "2.5", "(2.93)",
+      "the ARE solution P of the pendulum is the printed (2.93)",
+      lambda s: "largest entry difference from (2.93): " + _g(np.max(np.abs(
+          np.subtract(s["P_are"], s["P_are_printed_2_93"])))),
+      test=T2 + "test_example_2_5_are_is_the_printed_2_93")
+claim("2.5d", "2.5", "Fig. 2.7 (a), (b)",
+      "ln||P(t) - P|| of BPRE and FPRE falls to the bottom of the axes, -30 (ticks every 10)",
+      lambda s: f"BPRE {_span(s['ln_gap_range']['BPRE'])}, FPRE {_span(s['ln_gap_range']['FPRE'])}",
+      test=T2 + "test_example_2_5_ln_gap_reaches_the_bottom_of_fig_2_7")
+claim("2.5e", "2.5", "Fig. 2.8",
+      "BPRE gives more efficient Pareto curves than FPRE (for Pf = I and Pf = 0 in Js)",
+      lambda s: f"{len(s['pareto']['LQ']['R2'])} R2 values in [0.1, 10]; no FPRE point below BPRE's "
+                "supporting lines: " + ", ".join(
+          f"Pf={pf} {s['pareto_claims'][f'Pf={pf}: BPRE more efficient than every FPRE']}"
+          for pf in ("I", "0")),
+      test=T2 + "test_example_2_5_pareto_claims")
+claim("2.5f", "2.5", "Fig. 2.8",
+      "for FPRE, P0 = P + I gives a better Pareto curve than P0 = I and P0 = 0",
+      lambda s: "every point of P0 = I and P0 = 0 dominated by one of P0 = P + I: " + ", ".join(
+          f"Pf={pf} {s['pareto_claims'][f'Pf={pf}: FPRE P0=P+I dominates FPRE P0=I'] and s['pareto_claims'][f'Pf={pf}: FPRE P0=P+I dominates FPRE P0=0']}"
+          for pf in ("I", "0")),
+      test=T2 + "test_example_2_5_pareto_claims")
+claim("2.5g", "2.5", "Fig. 2.9 (b)",
+      "dV/dt of the Lyapunov candidate (2.76) is positive in an initial interval: FPRE does not "
+      "guarantee Lyapunov stability",
+      lambda s: "dV/dt > 0 on: " + ", ".join(f"{k} {_spans(v[:1])} s" for k, v in s["Vdot_positive_intervals_s"].items()),
+      test=T2 + "test_example_2_5_lyapunov_derivative_formula_and_its_initial_sign")
+claim("2.6a", "2.6", "Fig. 2.10 (a), (e)",
+      "BPRE, Pf = 0, tf = 3 s: A_cl is unstable on [1.4, 3] s and the state diverges at tf",
+      lambda s: (lambda v: f"unstable on {_spans(v['unstable_intervals_s'])} s; ||x(3 s)|| = {_g(v['final_error'])}")(
+          s["variants"]["BPRE tf=3"]),
+      test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
+claim("2.6b", "2.6", "Fig. 2.10 (b), (d), (f)",
+      "BPRE, tf = 10 s: A_cl is stable on [0, 8] s, the state goes to the origin and P(t) is "
+      "close to P (ln gap down to the axis's -30); for tf = 3 s P(t) stays far from P (axis "
+      "[-2, 6])",
+      lambda s: (lambda v, w: f"tf = 10: unstable on {_spans(v['unstable_intervals_s'])} s, "
+                 f"||x(10 s)|| / ||x0|| = {_g(v['final_error'] / np.linalg.norm(lti.X0['2.96']))}, "
+                 f"ln gap {_span(v['ln_gap_range'])}; tf = 3: ln gap {_span(w['ln_gap_range'])}")(
+          s["variants"]["BPRE tf=10"], s["variants"]["BPRE tf=3"]),
+      test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
+claim("2.6c", "2.6", "Fig. 2.11 (b), (c)",
+      "FPRE, P0 = 0: A_cl is unstable on [0, 2] s, then P(t) approaches P and the state decays",
+      lambda s: (lambda v: f"unstable on {_spans(v['unstable_intervals_s'])} s, ln gap {_span(v['ln_gap_range'])}, "
+                 f"||x(10 s)|| / ||x0|| = {_g(v['final_error'] / np.linalg.norm(lti.X0['2.96']))}")(
+          s["variants"]["FPRE P0=0"]),
+      test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
+claim("2.6d", "2.6", "Fig. 2.11 (a)",
+      "the FPRE state has a large transient, drawn on an axis of +-300",
+      lambda s: f"peak |x_i| {_g(s['variants']['FPRE P0=0']['peak_state'])} (sampled loop), "
+                f"{_g(s['fpre_peak_by_R2']['1'])} (adaptive integration); with R2 = 10: "
+                f"{_g(s['fpre_peak_by_R2']['10'])}",
+      verdict="differs",
+      why="with the printed R1 = I, R2 = 1, x0 = [3, 2] the coupled (x, P) equations have one "
+          "solution, and two independent integrations of it (the sampled loop, DOP853) peak at "
+          "|x_i| = 16-17; a peak on the scale of +-300 (251) needs R2 = 10, which would move "
+          "Fig. 2.10's instability onset for tf = 3 s from 1.4 s to 0.8 s (docs/examples.md, 2.6)",
+      test=T2 + "test_example_2_6_fpre_transient_matches_an_adaptive_integration")
