@@ -18,9 +18,14 @@ Section 4.2 follows commands on the Mathieu equation with the disturbance of (4.
          (InternalModelControl), full state and output feedback
 
 Choices where the thesis is silent or garbled (also in each example's notes):
-- Steps: 0.01 s (Mathieu), 0.02 s (disc: its closed loops are slower than
-  1 rad/s), 0.5 ms (beam: its fifth mode is at 1759 rad/s and with R2 = 1e-3
-  the fastest closed-loop pole is ~1740 1/s).
+- Steps: 0.01 s (Mathieu), 0.01 s (disc), 0.5 ms (beam: its fifth mode is at
+  1759 rad/s).  The disc's B(t) turns at 1 rad/s, and the laws and the
+  observer hold A, B at their values at the start of each step, so the
+  controller's model lags the plant by half a step: an error of first order in
+  the step.  For Example 4.4's P0 = 0 Js is 15.7, 14.4, 13.9 at 0.02, 0.01,
+  0.005 s, extrapolating to 13.4, which an independent integration with B(t)
+  inside each RK4 step gives; 0.01 s keeps the error to 7 % at half the cost
+  of 0.005 s.
 - "x(0) = 0" of Examples 4.3, 4.4 and 4.5 is read as the compensator's
   initial estimate; the plants start from Examples 4.1 and 4.2's states, and
   the beam from f_1(0) = 0.05 m (no value is printed).
@@ -32,11 +37,11 @@ Choices where the thesis is silent or garbled (also in each example's notes):
   disturbances start at k = 0 in Example 4.7.
 - The white noise of Example 4.5 is drawn once per control step from a
   seeded generator (``NOISE_SEED``), so runs are reproducible.
-- ``converged``: the state norm at the end below ``X_TOL`` = 1e-3 of ||x0||
-  for the Mathieu equation, a tenfold decay (``DISC_X_TOL``) for the slower
-  disc (R2 >= 10 over 60 s); for the beam (3 s) the modal amplitudes over the
-  last 10 % below ``BEAM_X_TOL`` of f_1(0) (:func:`beam_variant`); tracking
-  examples: max |z| over the last 10 % below ``Z_TOL``.
+- ``converged`` in the standard meanings of :mod:`flightfaux.apps.claims`:
+  regulation, ||x(t_end)|| below 1 % of ||x0||; tracking, max |z| over the
+  last 10 % of the run below 1 % of the command's amplitude (1 in every
+  tracking case).  The disc's loops are slow (R2 >= 10): they need 120 s, twice
+  the span of Figs. 4.4 and 4.8, to reach 1 %, so the disc runs 120 s.
 
 What the examples find (see the tests):
 - FPRE stabilises the Mathieu equation, whose open loop diverges, and the disc.
@@ -71,12 +76,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, TRACKING_WINDOW, claim
+from flightfaux.apps.examples.ch2 import fills_axis, finite_range
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
     regulation_variant,
     tracking_variant,
-    variant,
 )
 from flightfaux.control import (
     InternalModelControl,
@@ -94,22 +100,18 @@ from flightfaux.sim import Trajectory, simulate
 from flightfaux.telemetry import plots
 
 MATHIEU_DT_S, MATHIEU_HORIZON_S = 0.01, 20.0
-DISC_DT_S, DISC_HORIZON_S = 0.02, 60.0
+DISC_DT_S, DISC_HORIZON_S = 0.01, 120.0
 BEAM_DT_S, BEAM_HORIZON_S = 5e-4, 3.0
 #: Initial modal state of the beam (a choice): f_1 = 0.05 m, all else at rest.
 BEAM_X0 = np.eye(10)[0] * 0.05
 NOISE_SEED = 0
-#: Final state norm, relative to ||x0||, counted as regulated (Mathieu equation).
-X_TOL = 1e-3
-#: The same for the slower loops of the disc (R2 >= 10) and the beam: a tenfold decay.
-DISC_X_TOL = BEAM_X_TOL = 0.1
-#: Largest |z| over the last 10 % of a tracking run counted as following the command.
-Z_TOL = 1e-3
+#: Amplitude of every command of Section 4.2 (unit steps, sin with amplitude 1).
+COMMAND_AMPLITUDE = 1.0
 #: P0 = scale * I for the three initial conditions of Section 4.1.
 P0_SCALES = {"P0=0": 0.0, "P0=I": 1.0, "P0=10I": 10.0}
 #: Points of each Pareto sweep, log-spaced; odd so that the nominal R2 (the middle or an
 #: end of each range) is one of them and its runs are reused.
-PARETO_SIZE = 5
+PARETO_SIZE = 9
 
 
 # ---- Section 4.1: stabilisation -----------------------------------------------------------
@@ -162,17 +164,36 @@ def pareto_sweep(runs: Callable[[float], dict[str, Trajectory]], R2_values, R1,
     return out
 
 
+def pareto_facts(pareto: dict) -> dict[str, dict]:
+    """Per curve: its points, the ranges of Jc and Js, and whether it is a tradeoff (as R2
+    falls, Jc rises and Js falls, point after point)."""
+    out = {}
+    for label, v in pareto.items():
+        order = np.argsort(v["R2"])[::-1]  # R2 falling
+        Jc, Js = np.asarray(v["Jc"])[order], np.asarray(v["Js"])[order]
+        out[label] = {"points": int(np.sum(v["completed"])), "Jc_range": finite_range(Jc),
+                      "Js_range": finite_range(Js),
+                      "tradeoff": bool(np.all(np.diff(Jc) > 0) and np.all(np.diff(Js) < 0))}
+    return out
+
+
 def _pareto_figure(pareto: dict, title: str):
     curves = {k: (np.array(v["Jc"])[v["completed"]], np.array(v["Js"])[v["completed"]])
               for k, v in pareto.items()}
     return plots.pareto(curves, title)
 
 
-def _stabilisation_output(name: str, trajs: dict[str, Trajectory], pareto: dict, notes: list,
-                          tol: float, phase: bool) -> ExampleOutput:
+def regulated(trajs: dict[str, Trajectory]) -> dict[str, dict]:
+    """Each run judged as a regulator: ||x(t_end)|| < REGULATION_FRACTION ||x0||."""
     x0 = next(iter(trajs.values())).x[0]
-    R1 = np.eye(len(x0))
-    variants = {k: regulation_variant(tr, R1, tol * np.linalg.norm(x0)) for k, tr in trajs.items()}
+    tol = REGULATION_FRACTION * np.linalg.norm(x0)
+    return {k: regulation_variant(tr, np.eye(len(x0)), tol, u_range=finite_range(tr.u[:, 0]))
+            for k, tr in trajs.items()}
+
+
+def _stabilisation_output(name: str, trajs: dict[str, Trajectory], pareto: dict, notes: list,
+                          phase: bool) -> ExampleOutput:
+    variants = regulated(trajs)
     closed = {k: v for k, v in trajs.items() if k != "open loop"}
     figures = {"states": plots.phase(closed, f"{name}: phase portrait") if phase
                else plots.states(closed, f"{name}: states"),
@@ -182,7 +203,7 @@ def _stabilisation_output(name: str, trajs: dict[str, Trajectory], pareto: dict,
         figures["open_loop"] = plots.phase({"open loop": trajs["open loop"]},
                                            f"{name}: open loop")
     return ExampleOutput(variants=variants, figures=figures, trajectories=trajs, notes=notes,
-                         extra={"pareto": pareto})
+                         extra={"pareto": pareto, "pareto_facts": pareto_facts(pareto)})
 
 
 def _mathieu_runs(R2: float, output: bool, horizon_s: float = MATHIEU_HORIZON_S):
@@ -208,8 +229,9 @@ def _mathieu_example(output: bool) -> ExampleOutput:
            else "full state")
     notes = [f"alpha = beta = b = 1, omega = 2 rad/s, x0 = [2, 2], R1 = I, R2 = 1, {how}; "
              f"step {MATHIEU_DT_S} s over {MATHIEU_HORIZON_S:g} s (chosen)",
-             f"'converged' means ||x(t_end)|| < {X_TOL:g} ||x0||; Pareto over R2 in [0.1, 10]"]
-    return _stabilisation_output("Mathieu equation", trajs, pareto, notes, X_TOL, phase=True)
+             f"'converged' means ||x(t_end)|| < {REGULATION_FRACTION:g} ||x0||; Pareto over "
+             f"{PARETO_SIZE} R2 in [0.1, 10]"]
+    return _stabilisation_output("Mathieu equation", trajs, pareto, notes, phase=True)
 
 
 def _disc_example(output: bool) -> ExampleOutput:
@@ -220,8 +242,9 @@ def _disc_example(output: bool) -> ExampleOutput:
            if output else "full state")
     notes = [f"omega = 1 rad/s (module default: not printed), x0 = [1, 0, 1, 0], R1 = I, R2 = 10, "
              f"{how}; step {DISC_DT_S} s over {DISC_HORIZON_S:g} s (chosen)",
-             f"'converged' means ||x(t_end)|| < {DISC_X_TOL:g} ||x0||; Pareto over R2 in [10, 100]"]
-    return _stabilisation_output("Rotating disc", trajs, pareto, notes, DISC_X_TOL, phase=False)
+             f"'converged' means ||x(t_end)|| < {REGULATION_FRACTION:g} ||x0||; Pareto over "
+             f"{PARETO_SIZE} R2 in [10, 100]"]
+    return _stabilisation_output("Rotating disc", trajs, pareto, notes, phase=False)
 
 
 @example("4.1", "Mathieu equation: FPRE full-state stabilisation, P0 = 0, I, 10I")
@@ -245,21 +268,31 @@ def example_4_4() -> ExampleOutput:
 
 
 def beam_noise(horizon_s: float = BEAM_HORIZON_S, dt: float = BEAM_DT_S) -> Callable:
-    """The white-noise force at x_d: one N(0, 2 N) sample per control step, seeded."""
+    """The white noise d at x_d: one N(0, 2) sample per control step, seeded."""
     samples = np.random.default_rng(NOISE_SEED).normal(
-        0.0, flexible_beam.DISTURBANCE_STD_N, round(horizon_s / dt) + 1)
+        0.0, flexible_beam.DISTURBANCE_STD, round(horizon_s / dt) + 1)
     return lambda t: samples[round(t / dt)][None]
 
 
-def beam_runs(R2: float = 1e-3, horizon_s: float = BEAM_HORIZON_S) -> dict[str, Trajectory]:
-    """Output feedback from P0 = Q0 = 0 (R1 = V1 = I, V2 = 0.1), without and with the noise."""
-    model = flexible_beam.model()
+#: R2 of the beam's Pareto sweep, Fig. 4.13's range [1e-3, 0.1].
+BEAM_PARETO_R2 = tuple(np.logspace(-3, -1, PARETO_SIZE))
+
+
+def beam_runs(R2: float = 1e-3, horizon_s: float = BEAM_HORIZON_S, point_force: bool = False,
+              disturbed: tuple[bool, ...] = (False, True)) -> dict[str, Trajectory]:
+    """Output feedback from P0 = Q0 = 0 (R1 = V1 = I, V2 = 0.1), without and with the noise.
+
+    ``point_force`` runs the beam whose u and d are forces in N (B, D1 scaled by 2 / (m L)).
+    """
+    model = flexible_beam.model(point_force=point_force)
     estimator = dict(V1=np.eye(10), V2=0.1, Q0=np.zeros((10, 10)))
     out = {}
-    for label, d in (("no disturbance", None), ("with disturbance", beam_noise(horizon_s))):
+    for noisy in disturbed:
+        label = "with disturbance" if noisy else "no disturbance"
         out[label] = stabilisation_runs(model, BEAM_X0, R2, dt=BEAM_DT_S, horizon_s=horizon_s,
                                         P0_scales={"P0=0": 0.0}, estimator=estimator,
-                                        disturbance=d)["P0=0"]
+                                        disturbance=beam_noise(horizon_s) if noisy else None
+                                        )["P0=0"]
     return out
 
 
@@ -270,17 +303,11 @@ def beam_deflection(traj: Trajectory, position_m: float) -> np.ndarray:
                                                                 p["n_modes"])
 
 
-def beam_variant(traj: Trajectory) -> dict:
-    """Judged by the modal amplitudes: max |f_i| over the last 10 % against BEAM_X_TOL max |f_i(0)|.
-
-    Positions only: the beam starts at rest, so a norm mixing in the modal
-    velocities (~Omega_i f_i) would compare unlike quantities.
-    """
-    r = flexible_beam.model().params["n_modes"]
-    tail = max(1, traj.x.shape[0] // 10)
-    amplitude = float(np.abs(traj.x[-tail:, :r]).max()) if traj.completed else float("inf")
-    return variant(traj, np.eye(traj.x.shape[1]), final_error=amplitude,
-                   converged=amplitude < BEAM_X_TOL * np.abs(traj.x[0, :r]).max())
+def beam_levels(traj: Trajectory, position_m: float) -> dict:
+    """The levels Figs. 4.11-4.12 draw: v(x_a)'s range and its rms over the last 10 %."""
+    v = beam_deflection(traj, position_m)
+    tail = v[-max(1, v.size // 10):]
+    return {"v_xa_range_m": finite_range(v), "v_xa_tail_rms_m": float(np.sqrt(np.mean(tail**2)))}
 
 
 @example("4.5", "Flexible beam under periodic axial load: FPRE output-feedback stabilisation")
@@ -289,8 +316,10 @@ def example_4_5() -> ExampleOutput:
     xa = model.params["xa_m"]
     trajs = beam_runs()
     opened = open_loop(model, BEAM_X0, 1.0, BEAM_DT_S)
-    pareto = pareto_sweep(beam_runs, np.logspace(-3, -1, 3), np.eye(10), known={1e-3: trajs})
-    variants = {k: beam_variant(tr) for k, tr in {**trajs, "open loop": opened}.items()}
+    forces = beam_runs(point_force=True)
+    pareto = pareto_sweep(beam_runs, BEAM_PARETO_R2, np.eye(10), known={1e-3: trajs})
+    runs = {**trajs, "open loop": opened, **{f"{k}, point force": v for k, v in forces.items()}}
+    variants = {k: {**v, **beam_levels(runs[k], xa)} for k, v in regulated(runs).items()}
     t = trajs["no disturbance"].t
     figures = {
         "Fig4.11_open_loop": plots.series(opened.t, {"open loop": beam_deflection(opened, xa)},
@@ -302,23 +331,37 @@ def example_4_5() -> ExampleOutput:
         "Fig4.13_pareto": _pareto_figure(pareto, "Beam: Pareto curves, R2 in [1e-3, 0.1]"),
     }
     notes = ["aluminium, L = 1 m, 5 mm square, 5 modes, x_a = L/4, x_s = L/3, x_d = 3L/4, "
-             "P1 = 30 N, P2 = 10 N, omega = 10 rad/s; u and d are forces in N (the model keeps "
-             "the modal factor 2/(m L) the printed B omits)",
+             "P1 = 30 N, P2 = 10 N, omega = 10 rad/s; B and D1 as printed (u, d act on the modal "
+             "accelerations); the 'point force' variants scale both by 2/(m L) = 29.6 1/kg, so "
+             "that u and d are forces in N",
              f"R1 = I, R2 = 1e-3, V1 = I, V2 = 0.1, P0 = Q0 = 0, estimate from 0, f_1(0) = 0.05 m "
              f"(chosen); step {BEAM_DT_S:g} s over {BEAM_HORIZON_S:g} s; noise seed {NOISE_SEED}",
-             f"'converged' means max |f_i| over the last 10 % < {BEAM_X_TOL:g} f_1(0) "
-             "(final_error: that maximum, m); Pareto over R2 = 1e-3, 1e-2, 1e-1 (three "
-             "values: each run costs seconds)",
+             f"'converged' means ||x(t_end)|| < {REGULATION_FRACTION:g} ||x0|| (the noisy runs "
+             "cannot: the noise keeps exciting the beam; v_xa_tail_rms_m is their level); Pareto "
+             f"over {PARETO_SIZE} R2 in [1e-3, 0.1]",
              "mode 4 is uncontrollable (x_a, x_d are its nodes) and mode 3 unobservable (x_s is "
              "its node): no stabilising ARE exists; the FPRE laws still run"]
-    return ExampleOutput(variants=variants, figures=figures,
-                         trajectories={**trajs, "open loop": opened}, notes=notes,
-                         extra={"pareto": pareto})
+    return ExampleOutput(variants=variants, figures=figures, trajectories=runs, notes=notes,
+                         extra={"pareto": pareto, "pareto_facts": pareto_facts(pareto)})
 
 
 # ---- Section 4.2: command following -------------------------------------------------------
 
 TRACKING_HORIZON_S = 60.0
+
+
+def tracked(trajs: dict[str, Trajectory], R1) -> dict[str, dict]:
+    """Each run judged as a tracker (max |z| over the last TRACKING_WINDOW below
+    TRACKING_FRACTION of the amplitude 1), with the levels the figures draw: ln|z| and u."""
+    tol = TRACKING_FRACTION * COMMAND_AMPLITUDE
+    out = {}
+    for k, tr in trajs.items():
+        with np.errstate(divide="ignore"):
+            ln_z = np.log(np.abs(tr.z[:, 0]))
+        out[k] = tracking_variant(tr, R1, tol, TRACKING_WINDOW, ln_z_range=finite_range(ln_z),
+                                  u_range=finite_range(tr.u[:, 0]),
+                                  x_ranges=[finite_range(c) for c in tr.x.T])
+    return out
 
 
 def tracking_scenarios() -> dict[str, tuple[Callable, Callable]]:
@@ -344,7 +387,7 @@ def tracking_runs(horizon_s: float = TRACKING_HORIZON_S) -> dict[str, Trajectory
 @example("4.6", "Mathieu equation: tracking FPRE with the g-equation, steps and harmonics")
 def example_4_6() -> ExampleOutput:
     trajs = tracking_runs(TRACKING_HORIZON_S)
-    variants = {k: tracking_variant(tr, np.eye(2), Z_TOL) for k, tr in trajs.items()}
+    variants = tracked(trajs, np.eye(2))
     figures = {}
     for k, tr in trajs.items():
         figures[f"{k}_states"] = plots.states({k: tr}, f"Tracking FPRE, {k}: states",
@@ -354,8 +397,9 @@ def example_4_6() -> ExampleOutput:
              f"step {MATHIEU_DT_S} s over {TRACKING_HORIZON_S:g} s",
              "step: unit command at 5 s, unit disturbance at 30 s; harmonic: r = sin(0.5 t), "
              "d = 0.1 cos(0.05 t)",
-             f"'converged' means max |z| over the last 10 % < {Z_TOL:g}; the g-equation has no "
-             "integral action, so a residual error is expected"]
+             f"'converged' means max |z| over the last 10 % < {TRACKING_FRACTION:g} (the "
+             "commands' amplitude is 1); the g-equation has no integral action, so a residual "
+             "error is expected"]
     return ExampleOutput(variants=variants, figures=figures, trajectories=trajs, notes=notes)
 
 
@@ -387,7 +431,24 @@ def internal_model_cases() -> dict[str, dict]:
         "ramp/step + oscillator, output": {**slow, "command": _ramp_step, "output": True},
         "harmonic, full state": {**harmonic, "output": False},
         "harmonic, output": {**harmonic, "output": True},
+        # Not printed: the settings of Fig. 4.17 (Pa,0 = Pa, R2 = 10^8) on the harmonic case,
+        # the ones at which its loop stays on the scales of Fig. 4.18 (docs/examples.md, 4.7).
+        "harmonic, full state, Pa,0 = Pa, R2 = 1e8": {**harmonic, "output": False, "P0": "are",
+                                                      "R2": 1e8},
     }
+
+
+def stiffness_residual(traj: Trajectory, steps: int = 1000, harmonics=(1, 2)) -> dict:
+    """Least-squares mean and amplitudes of z at h times the stiffness frequency over the last
+    ``steps`` samples: what an internal model without that frequency leaves."""
+    omega = mathieu.model().params["omega_rad_s"]
+    t = traj.t[:-1][-steps:]
+    cols = [np.ones_like(t)]
+    for h in harmonics:
+        cols += [np.cos(h * omega * t), np.sin(h * omega * t)]
+    coef, *_ = np.linalg.lstsq(np.column_stack(cols), traj.z[-steps:, 0], rcond=None)
+    return {"mean": float(coef[0]),
+            "amplitudes": [float(np.hypot(*coef[1 + 2 * i:3 + 2 * i])) for i in range(len(harmonics))]}
 
 
 def internal_model_run(case: dict, steps: int | None = None) -> Trajectory:
@@ -413,7 +474,9 @@ def internal_model_run(case: dict, steps: int | None = None) -> Trajectory:
 @example("4.7", "Mathieu equation: internal-model command following and disturbance rejection")
 def example_4_7() -> ExampleOutput:
     trajs = {name: internal_model_run(case) for name, case in internal_model_cases().items()}
-    variants = {k: tracking_variant(tr, np.eye(2), Z_TOL) for k, tr in trajs.items()}
+    variants = tracked(trajs, np.eye(2))
+    for k in ("step, full state", "step, output", "step + oscillator, output"):
+        variants[k]["stiffness_residual"] = stiffness_residual(trajs[k])
     groups = {"Fig4.16_step": ("step, full state", "step, output"),
               "Fig4.17_ramp": ("step + oscillator, output", "ramp/step + oscillator, output"),
               "Fig4.18_harmonic": ("harmonic, full state", "harmonic, output")}
@@ -428,6 +491,157 @@ def example_4_7() -> ExampleOutput:
              "R2 = 10^8 (printed '108'); ramp over the first 10 s (chosen)",
              "harmonic: r = sin(0.005 k), d = 0.1 cos(0.05 k), IM = oscillators at 0.005 and "
              "0.02 rad/sample, R1 = diag(I2, 0.1 I4), R2 = 10^2, V2 = 0.1, Pa,0 = Qa,0 = I6",
-             f"'converged' means max |z| over the last 10 % < {Z_TOL:g}; Js sums x^T x over "
-             "the plant's 2 states"]
+             f"'converged' means max |z| over the last 10 % < {TRACKING_FRACTION:g} (the "
+             "commands' amplitude is 1); Js sums x^T x over the plant's 2 states",
+             "stiffness_residual: mean and amplitudes at 1 and 2 times the stiffness frequency of "
+             "z over the last 1000 steps (least squares)"]
     return ExampleOutput(variants=variants, figures=figures, trajectories=trajs, notes=notes)
+
+
+# ---- the thesis's claims ------------------------------------------------------------------
+
+T4 = "tests/examples/test_ch4.py::"
+
+
+def _g(x) -> str:
+    return f"{x:.3g}"
+
+
+def _span(r) -> str:
+    return f"[{r[0]:.3g}, {r[1]:.3g}]"
+
+
+def _regulation(s, names=("P0=0", "P0=I", "P0=10I")) -> str:
+    x0 = {"4.1": mathieu.X0, "4.3": mathieu.X0}.get(s["example"], rotating_disc.X0)
+    return "||x(t_end)|| / ||x0||: " + ", ".join(
+        f"{k} {_g(s['variants'][k]['final_error'] / np.linalg.norm(x0))}" for k in names)
+
+
+def _pareto(s) -> str:
+    return "; ".join(f"{k}: {v['points']} points, Jc {_span(v['Jc_range'])}, Js {_span(v['Js_range'])}, "
+                     f"tradeoff {v['tradeoff']}" for k, v in s["pareto_facts"].items())
+
+
+for _id, _fig, _what in (("4.1", "Fig. 4.2", "full-state FPRE"),
+                         ("4.2", "Fig. 4.4", "full-state FPRE"),
+                         ("4.3", "Fig. 4.6", "the observer-based FPRE compensator"),
+                         ("4.4", "Fig. 4.8", "the observer-based FPRE compensator")):
+    _plant = "the Mathieu equation" if _id in ("4.1", "4.3") else "the rotating disc"
+    claim(f"{_id}a", _id, _fig,
+          f"{_what} stabilises {_plant} from P0 = 0, I and 10 I",
+          _regulation, test=T4 + ("test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0"
+                                  if _id == "4.1" else
+                                  "test_example_4_3_output_feedback_stabilises_the_mathieu_equation"
+                                  if _id == "4.3" else
+                                  "test_examples_4_2_and_4_4_fpre_brings_the_rotating_disc_home"))
+
+claim("4.1c", "4.1", "Fig. 4.1",
+      "the uncontrolled Mathieu equation diverges from x0 = [2, 2] over 20 s",
+      lambda s: f"||x(20 s)|| / ||x0|| = {_g(s['variants']['open loop']['final_error'] / np.linalg.norm(mathieu.X0))}",
+      test=T4 + "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0")
+claim("4.1d", "4.1", "Fig. 4.2 (b)",
+      "the control input spans the axis [-20, 5] (ticks every 5)",
+      lambda s: "u: " + ", ".join(f"{k} {_span(s['variants'][k]['u_range'])}" for k in ("P0=0", "P0=I", "P0=10I")),
+      test=T4 + "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0")
+PARETO_TEST = T4 + "test_pareto_points_against_the_thesis_axes"
+claim("4.1b", "4.1", "Fig. 4.3",
+      "the Pareto curves of P0 = 0, I, 10 I for R2 in [0.1, 10] lie on Jc in [1, 100] (log axis)",
+      _pareto, verdict="differs",
+      why="P0 = 10 I at R2 = 0.1 starts at u(0) = -R2^-1 b (P0 x0)_2 = -200 with an initial "
+          "gain of 100 1/s, so Jc ~ u(0)^2 / 200 = 200 (421 measured) exceeds the axis; P0 = 0 "
+          "at R2 = 10 falls to Jc = 0.32, below it (docs/examples.md, 4.1)",
+      test=PARETO_TEST)
+claim("4.2b", "4.2", "Fig. 4.5",
+      "the Pareto curves of P0 = 0, I, 10 I for R2 in [10, 100] span Jc over the decades "
+      "[1e-2, 1e1] (log axis)",
+      _pareto, test=PARETO_TEST)
+claim("4.3b", "4.3", "Fig. 4.7",
+      "the Pareto curves for R2 in [0.1, 10] lie on Jc in [0, 4], Js in [9, 13.5]",
+      _pareto, verdict="differs",
+      why="every datum is printed (plant, weights, x0, Q0, V1, V2) and the costs are fixed by "
+          "them: all three P0 at R2 >= 5.6 cost Js 13.6-15.0, above the axis (docs/examples.md, "
+          "4.3)",
+      test=PARETO_TEST)
+claim("4.4b", "4.4", "Fig. 4.9",
+      "the Pareto curves of the three P0 for R2 in [10, 100] lie on Jc in [0, 7], Js in [12, 28]",
+      _pareto, verdict="differs",
+      why="P0 = 10 I lies at Js 45, Jc 18 for R2 = 10 (37.5 and 13.9 in an independent "
+          "integration that keeps B(t) inside each step) and beyond the axes over most of the "
+          "range: with Q0 = 0 the estimate stays near 0 while Q(t) builds up, and the large "
+          "initial gain of P0 = 10 I acts on that wrong estimate; P0 = 0 and I lie on the axes. "
+          "The disc's C and spin rate are not printed (docs/examples.md, 4.4)",
+      test=T4 + "test_example_4_4_P0_10I_lies_outside_fig_4_9")
+
+claim("4.5a", "4.5", "Fig. 4.11",
+      "the uncontrolled beam under the periodic axial load is unstable: v(x_a) grows",
+      lambda s: f"v(x_a) over 1 s from f_1(0) = 0.05 m: {_span(s['variants']['open loop']['v_xa_range_m'])} m",
+      test=T4 + "test_example_4_5_open_loop_grows")
+claim("4.5b", "4.5", "Fig. 4.12 (a)",
+      "FPRE output feedback with R2 = 1e-3, P0 = Q0 = 0 stabilises the beam (printed B, D1)",
+      lambda s: (f"||x(3 s)|| / ||x0|| = {_g(s['variants']['no disturbance']['final_error'] / 0.05)}; "
+                 f"point-force variant: {_g(s['variants']['no disturbance, point force']['final_error'] / 0.05)}"),
+      test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
+claim("4.5c", "4.5", "Fig. 4.12 (a)",
+      "with the white-noise disturbance at x_d the deflection stays near zero",
+      lambda s: (f"rms v(x_a) over the last 0.3 s: {_g(s['variants']['with disturbance']['v_xa_tail_rms_m'])} m "
+                 f"with noise, {_g(s['variants']['no disturbance']['v_xa_tail_rms_m'])} m without; "
+                 f"peak {_span(s['variants']['with disturbance']['v_xa_range_m'])} m"),
+      test=T4 + "test_example_4_5_noise_leaves_a_small_deflection")
+claim("4.5d", "4.5", "Fig. 4.13",
+      "the Pareto curves lie on Jc in [0, 500], Js in [2.5, 5.5]",
+      _pareto, verdict="differs",
+      why="without the noise the loop is linear with gains independent of x, so Js and Jc both "
+          "scale with |x0|^2 and Jc / Js does not depend on the unprinted x(0): it is 2.6e3 at "
+          "R2 = 1e-3, where the axes allow at most 500 / 2.5 = 200 (docs/examples.md, 4.5)",
+      test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
+claim("4.6a", "4.6", "Fig. 4.14",
+      "tracking FPRE follows a unit step command (5 s) and rejects a unit step disturbance (30 s)",
+      lambda s: f"max |z| over the last 6 s: {_g(s['variants']['step']['final_error'])}",
+      test=T4 + "test_example_4_6_tracking_fpre_follows_the_step_command")
+claim("4.6b", "4.6", "Fig. 4.15",
+      "tracking FPRE follows the harmonic command sin(0.5 t) under the harmonic disturbance",
+      lambda s: f"max |z| over the last 6 s: {_g(s['variants']['harmonic']['final_error'])}",
+      verdict="differs",
+      why="the forward g of (4.27) is the causal response of the stable filter (A^T - P S); the "
+          "optimal g of (3.21) is its anti-causal response, and the two agree only for constant "
+          "commands: a harmonic command leaves a residual at its own frequency (docs/examples.md, 4.6)",
+      test=T4 + "test_example_4_6_harmonic_command_leaves_a_residual")
+
+claim("4.7a", "4.7", "Fig. 4.16",
+      "integrator internal model, output feedback: a residual oscillation at the stiffness "
+      "frequency stays in x1",
+      lambda s: (lambda r: f"amplitude at omega {_g(r['amplitudes'][0])}, at 2 omega {_g(r['amplitudes'][1])}, "
+                 f"mean {_g(r['mean'])}")(s["variants"]["step, output"]["stiffness_residual"]),
+      test=T4 + "test_example_4_7_integrator_leaves_a_residual_at_the_stiffness_frequency")
+claim("4.7b", "4.7", "Fig. 4.16",
+      "integrator internal model, full-state feedback: no residual oscillation",
+      lambda s: (lambda r: f"amplitude at omega {_g(r['amplitudes'][0])} (output feedback: "
+                 f"{_g(s['variants']['step, output']['stiffness_residual']['amplitudes'][0])})")(
+          s["variants"]["step, full state"]["stiffness_residual"]),
+      verdict="differs",
+      why="holding q = 1 needs u = (alpha + beta cos(omega t)) q, a harmonic at the stiffness "
+          "frequency that an integrator does not generate; the periodic FPRE gain only "
+          "approximates it, and the residual (1.7 % of the step, a tenth of output feedback's) is "
+          "invisible on Fig. 4.16's x1 axis but above 1 % of the command; the oscillator removes "
+          "it (docs/examples.md, 4.7)",
+      test=T4 + "test_example_4_7_integrator_leaves_a_residual_at_the_stiffness_frequency")
+claim("4.7c", "4.7", "Fig. 4.17",
+      "an oscillator at the stiffness frequency in the internal model suppresses the residual "
+      "oscillation, and the ramp/step command reduces the input's transient",
+      lambda s: (f"residual at omega {_g(s['variants']['step + oscillator, output']['stiffness_residual']['amplitudes'][0])} "
+                 f"(integrator only: {_g(s['variants']['step, output']['stiffness_residual']['amplitudes'][0])}); "
+                 f"u step {_span(s['variants']['step + oscillator, output']['u_range'])}, "
+                 f"ramp/step {_span(s['variants']['ramp/step + oscillator, output']['u_range'])}"),
+      test=T4 + "test_example_4_7_oscillator_at_the_stiffness_frequency_removes_that_residual")
+claim("4.7d", "4.7", "Fig. 4.18",
+      "harmonic command and disturbance from Pa,0 = Qa,0 = I6: followed with |u| <= 100 and "
+      "ln|z| within [-15, 0]",
+      lambda s: "; ".join(f"{k}: u {_span(v['u_range'])}, ln|z| {_span(v['ln_z_range'])}, "
+                          f"max |z| over the last 10 % {_g(v['final_error'])}"
+                          for k, v in s["variants"].items() if k.startswith("harmonic")),
+      verdict="differs",
+      why="from Pa,0 = I6 the gain starts near zero (Ba = Ts B = 0.01) and the Mathieu plant, "
+          "unstable, runs open loop while Pa,k builds up: |z| reaches 18-25 (ln|z| ~ 3) and |u| "
+          "550-7300 for every R2 from 1e2 to 1e8 (computed); the figure's scales need a gain from the start, e.g. "
+          "Fig. 4.17's Pa,0 = Pa, R2 = 1e8 (docs/examples.md, 4.7)",
+      test=T4 + "test_example_4_7_harmonic_case_from_identity_has_a_large_transient")
