@@ -19,21 +19,22 @@ Re-derived from (4.15) where the extracted text is wrong or silent:
 - M(t) = -diag(Omega_i^2 (1 - 2 mu_i cos(omega t))): the minus sign, lost in the
   extracted matrix, is the sign of (4.21) solved for f_i''; and mu_i divides by
   P*_i - P1 (the text prints P0, which (4.18) = (4.21) rules out).
-- B = [0 .. 0 phi_1(x_a) .. phi_r(x_a)]^T and D1 likewise at x_d, as printed
-  (the default): u and d then act on the modal accelerations directly, in m/s^2.
-  A transverse point force F at x_a projected on mode i gives
+- A transverse point force F at x_a (and d at x_d) projected on mode i gives
   f_i'' += (2 / (m L)) phi_i(x_a) F, since the integral of phi_i^2 over the span
-  is L / 2; ``point_force=True`` builds that variant, in which u and d are forces
-  in newtons.  The factor is 29.6 1/kg for the default beam, so the same R2 weighs
-  a force 29.6^2 = 876 times less than the printed model's input, and the same
-  white noise of 2 is 29.6 times stronger.  C = [phi_1(x_s) .. phi_r(x_s) 0 .. 0]
+  is L / 2; this module keeps that factor by default, so u and d are forces in
+  newtons.  The thesis prints B = [0 .. 0 phi_1(x_a) .. phi_r(x_a)]^T and D1
+  likewise, without it: ``printed_B=True`` builds that model, in which u and d
+  act on the modal accelerations directly (m/s^2).  The factor is 29.6 1/kg for
+  the default beam, so the same R2 weighs a force 29.6^2 = 876 times less than
+  the printed model's input, and the same white noise of 2 is 29.6 times
+  stronger.  C = [phi_1(x_s) .. phi_r(x_s) 0 .. 0]
   as printed: y = v(x_s, t) in metres.
 
 Data: aluminium (E = 69 GPa and rho = 2700 kg/m^3, chosen: the thesis names
 the material only), L = 1 m, 5 mm x 5 mm square section, r = 5 modes (the
 "10th-order LTV" beam of the conclusions), x_a = L/4, x_s = L/3, x_d = 3L/4,
 P1 = 30 N (below P*_1 = 35.5 N), P2 = 10 N, omega = 10 rad/s; the disturbance
-of the second scenario is white noise of standard deviation ``DISTURBANCE_STD``.
+of the second scenario is white noise of standard deviation ``DISTURBANCE_STD_N``.
 The plant is linear in x: its one parameterisation "A" is exact and has no
 singularity; the factory rejects P1 >= P*_1, where Omega_1 stops being real.
 """
@@ -44,9 +45,9 @@ import numpy as np
 
 from .base import PseudoLinearModel
 
-#: Standard deviation of the white noise d at x_d in Example 4.5 (m/s^2 in the printed model,
-#: N with ``point_force``).
-DISTURBANCE_STD = 2.0
+#: Standard deviation of the white noise d at x_d in Example 4.5 (N; m/s^2 in the printed
+#: model).
+DISTURBANCE_STD_N = 2.0
 
 
 def mode_shapes(position_m: float, length_m: float, n_modes: int) -> np.ndarray:
@@ -58,11 +59,11 @@ def model(*, youngs_modulus_pa: float = 69e9, density_kg_m3: float = 2700.0,
           length_m: float = 1.0, width_m: float = 0.005, n_modes: int = 5,
           P1_n: float = 30.0, P2_n: float = 10.0, omega_rad_s: float = 10.0,
           xa_m: float | None = None, xs_m: float | None = None,
-          xd_m: float | None = None, point_force: bool = False) -> PseudoLinearModel:
+          xd_m: float | None = None, printed_B: bool = False) -> PseudoLinearModel:
     """The modal beam model (4.20)-(4.22); positions default to L/4, L/3, 3L/4.
 
-    ``point_force``: u and d are point forces in N (B, D1 carry 2 / (m L)) instead of
-    the printed model's modal accelerations.
+    ``printed_B``: B and D1 as printed, the mode shapes alone (u, d modal accelerations),
+    instead of the projected point forces in N (B, D1 carry 2 / (m L)).
     """
     L, r = length_m, n_modes
     xa_m = L / 4 if xa_m is None else xa_m
@@ -81,7 +82,7 @@ def model(*, youngs_modulus_pa: float = 69e9, density_kg_m3: float = 2700.0,
                          f"P*_1 = {P_star[0]:.4g} N")
     Omega2 = omega_i**2 * (1 - P1_n / P_star)                           # (4.20)
     mu = P2_n / (2 * (P_star - P1_n))
-    modal_gain = 2 / (mass_per_length * L) if point_force else 1.0
+    modal_gain = 1.0 if printed_B else 2 / (mass_per_length * L)
     B = np.concatenate([np.zeros(r), modal_gain * mode_shapes(xa_m, L, r)])[:, None]
     D1 = np.concatenate([np.zeros(r), modal_gain * mode_shapes(xd_m, L, r)])[:, None]
     C = np.concatenate([mode_shapes(xs_m, L, r), np.zeros(r)])[None, :]
@@ -101,9 +102,8 @@ def model(*, youngs_modulus_pa: float = 69e9, density_kg_m3: float = 2700.0,
         name="flexible_beam", f=f, sdc={"A": A}, input_matrix=B, disturbance_matrix=D1,
         measurement=C,
         state_names=(*(f"f{k}_m" for k in i), *(f"f{k}dot_mps" for k in i)),
-        input_names=("u_n",) if point_force else ("u_mps2",),
-        disturbance_names=("d_n",) if point_force else ("d_mps2",), exact={"A"},
+        input_names=("u_mps2",) if printed_B else ("u_n",),
+        disturbance_names=("d_mps2",) if printed_B else ("d_n",), exact={"A"},
         params=dict(youngs_modulus_pa=youngs_modulus_pa, density_kg_m3=density_kg_m3,
                     length_m=L, width_m=width_m, n_modes=r, P1_n=P1_n, P2_n=P2_n,
-                    omega_rad_s=omega_rad_s, xa_m=xa_m, xs_m=xs_m, xd_m=xd_m,
-                    point_force=point_force))
+                    omega_rad_s=omega_rad_s, xa_m=xa_m, xs_m=xs_m, xd_m=xd_m))

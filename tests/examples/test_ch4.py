@@ -132,7 +132,7 @@ def test_example_4_5_noise_leaves_a_small_deflection(beam):
 def test_fpre_step_on_the_beam_matches_an_adaptive_reference():
     # 0.1 s of the beam's FPRE (R2 = 0.1, P0 = 0) against an adaptive DOP853 reference, on the
     # point-force beam: its 876 times larger S makes the Riccati equation the stiffer of the two.
-    model = flexible_beam.model(point_force=True)
+    model = flexible_beam.model()
     B = model.B(None)
     S, R1, dt = B @ B.T / 0.1, np.eye(10), ch4.BEAM_DT_S
 

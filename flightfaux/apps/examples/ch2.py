@@ -612,17 +612,6 @@ claim("2.1b", "2.1", "Fig. 2.1 (a), (b)",
       "for (2.31) (ticks every 10)",
       lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
       test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
-claim("2.2a", "2.2", "Fig. 2.2 (a)",
-      "Pf = (2.43) satisfies (2.35), and Pf <= P(t) < P on [0, 5] s",
-      lambda s: (lambda v: f"lambda_min of (2.35) = {_g(v['condition_lambda_min'])}; P(t) < P: "
-                 f"{v['P_t_below_P']}; Pf <= P(t): {v['bound_below_P_t']}")(s["variants"]["Pf=(2.43)"]),
-      test=T2 + "test_example_2_2_proposition_2_as_the_thesis_states")
-claim("2.2b", "2.2", "Fig. 2.2 (b)",
-      "Pf = (2.44) violates (2.35); P(t) < P on [0, 5] s, and Pf <= P(t) fails on [3.2, 5] s",
-      lambda s: (lambda v: f"lambda_min of (2.35) = {_g(v['condition_lambda_min'])}; P(t) < P: "
-                 f"{v['P_t_below_P']}; Pf <= P(t) fails on {_spans(v['violation_intervals_s'])} s")(
-          s["variants"]["Pf=(2.44)"]),
-      test=T2 + "test_example_2_2_proposition_2_as_the_thesis_states")
 claim("2.3a", "2.3", "Fig. 2.3, Theorem 2",
       "the FPRE P(t) from P0 = 5 I converges to P as t grows, for (2.30) and (2.31)",
       lambda s: "; ".join(f"({eq}) ||P(10 s) - P|| / ||P|| = {_g(s['variants'][eq]['P_gap_at_end'])}, "
@@ -638,21 +627,33 @@ claim("2.3c", "2.3", "Fig. 2.3 (a), (b)",
       "ln||P(t) - P|| spans the axes [-15, 5] for (2.30) (ticks every 5) and [-40, 10] for (2.31)",
       lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
       test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
-claim("2.4a", "2.4", "Fig. 2.4 (a)",
-      "P0 = (2.65) satisfies (2.58), and P0 <= P(t) < P on [0, 5] s",
-      lambda s: (lambda v: f"lambda_min of (2.58) = {_g(v['condition_lambda_min'])}; P(t) < P: "
-                 f"{v['P_t_below_P']}; P0 <= P(t): {v['bound_below_P_t']}")(s["variants"]["P0=(2.65)"]),
-      test=T2 + "test_example_2_4_proposition_4_as_found")
-claim("2.4b", "2.4", "Fig. 2.4 (b)",
-      "P0 = (2.66) violates (2.58); P(t) < P on [0, 5] s, and P0 <= P(t) fails on [0, 2.4] s",
-      lambda s: (lambda v: f"lambda_min of (2.58) = {_g(v['condition_lambda_min'])}; P(t) < P: "
-                 f"{v['P_t_below_P']}; P0 <= P(t) fails on {_spans(v['violation_intervals_s'])} s")(
-          s["variants"]["P0=(2.66)"]),
-      verdict="differs",
-      why="the violation ends at 2.27 s, not 2.4 s: lambda_min(P(t) - P0) of the closed form "
-          "(2.48), confirmed by an adaptive integration of (2.46), changes sign there, so "
-          "P0 <= P(t) holds on (2.27, 2.4] s; the other statements hold (docs/examples.md, 2.4)",
-      test=T2 + "test_example_2_4_proposition_4_as_found")
+def _proposition(v: dict, bound: str, condition: str) -> str:
+    fails = v["violation_intervals_s"]
+    return (f"lambda_min of {condition} = {_g(v['condition_lambda_min'])}; P(t) < P: "
+            f"{v['P_t_below_P']}; {bound} <= P(t) "
+            + (f"fails on {_spans(fails)} s" if fails else "holds throughout"))
+
+
+# Propositions 2 and 4, each with the bound that meets its condition and the one that does not.
+for _ex, _fig, _bound, _cond, _holds, _fails, _interval in (
+        ("2.2", "2.2", "Pf", "(2.35)", "(2.43)", "(2.44)", "[3.2, 5]"),
+        ("2.4", "2.4", "P0", "(2.58)", "(2.65)", "(2.66)", "[0, 2.4]")):
+    _test = T2 + ("test_example_2_2_proposition_2_as_the_thesis_states" if _ex == "2.2"
+                  else "test_example_2_4_proposition_4_as_found")
+    claim(f"{_ex}a", _ex, f"Fig. {_fig} (a)",
+          f"{_bound} = {_holds} satisfies {_cond}, and {_bound} <= P(t) < P on [0, 5] s",
+          lambda s, b=_bound, c=_cond, k=f"{_bound}={_holds}": _proposition(s["variants"][k], b, c),
+          test=_test)
+    claim(f"{_ex}b", _ex, f"Fig. {_fig} (b)",
+          f"{_bound} = {_fails} violates {_cond}; P(t) < P on [0, 5] s, and {_bound} <= P(t) fails "
+          f"on {_interval} s",
+          lambda s, b=_bound, c=_cond, k=f"{_bound}={_fails}": _proposition(s["variants"][k], b, c),
+          test=_test, **({} if _ex == "2.2" else dict(
+              verdict="differs",
+              why="the violation ends at 2.27 s, not 2.4 s: lambda_min(P(t) - P0) of the closed "
+                  "form (2.48), confirmed by an adaptive integration of (2.46), changes sign "
+                  "there, so P0 <= P(t) holds on (2.27, 2.4] s; the other statements hold "
+                  "(docs/examples.md, 2.4)")))
 claim("2.5a", "2.5", "Figs. 2.5, 2.6",
       "LQ, BPRE (Pf = I, 0, tf = 15 s) and FPRE (P0 = I, 0, P + I) bring the pendulum upright",
       lambda s: "||x(15 s)|| / ||x0||: " + ", ".join(

@@ -270,7 +270,7 @@ def example_4_4() -> ExampleOutput:
 def beam_noise(horizon_s: float = BEAM_HORIZON_S, dt: float = BEAM_DT_S) -> Callable:
     """The white noise d at x_d: one N(0, 2) sample per control step, seeded."""
     samples = np.random.default_rng(NOISE_SEED).normal(
-        0.0, flexible_beam.DISTURBANCE_STD, round(horizon_s / dt) + 1)
+        0.0, flexible_beam.DISTURBANCE_STD_N, round(horizon_s / dt) + 1)
     return lambda t: samples[round(t / dt)][None]
 
 
@@ -280,11 +280,10 @@ BEAM_PARETO_R2 = tuple(np.logspace(-3, -1, PARETO_SIZE))
 
 def beam_runs(R2: float = 1e-3, horizon_s: float = BEAM_HORIZON_S, point_force: bool = False,
               disturbed: tuple[bool, ...] = (False, True)) -> dict[str, Trajectory]:
-    """Output feedback from P0 = Q0 = 0 (R1 = V1 = I, V2 = 0.1), without and with the noise.
-
-    ``point_force`` runs the beam whose u and d are forces in N (B, D1 scaled by 2 / (m L)).
-    """
-    model = flexible_beam.model(point_force=point_force)
+    """Output feedback from P0 = Q0 = 0 (R1 = V1 = I, V2 = 0.1), without and with the noise,
+    on the printed model, or with ``point_force`` on the beam whose u and d are forces in N
+    (B, D1 scaled by 2 / (m L))."""
+    model = flexible_beam.model(printed_B=not point_force)
     estimator = dict(V1=np.eye(10), V2=0.1, Q0=np.zeros((10, 10)))
     out = {}
     for noisy in disturbed:
@@ -312,7 +311,7 @@ def beam_levels(traj: Trajectory, position_m: float) -> dict:
 
 @example("4.5", "Flexible beam under periodic axial load: FPRE output-feedback stabilisation")
 def example_4_5() -> ExampleOutput:
-    model = flexible_beam.model()
+    model = flexible_beam.model(printed_B=True)
     xa = model.params["xa_m"]
     trajs = beam_runs()
     opened = open_loop(model, BEAM_X0, 1.0, BEAM_DT_S)
@@ -544,33 +543,38 @@ claim("4.1d", "4.1", "Fig. 4.2 (b)",
       lambda s: "u: " + ", ".join(f"{k} {_span(s['variants'][k]['u_range'])}" for k in ("P0=0", "P0=I", "P0=10I")),
       test=T4 + "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0")
 PARETO_TEST = T4 + "test_pareto_points_against_the_thesis_axes"
-claim("4.1b", "4.1", "Fig. 4.3",
-      "the Pareto curves of P0 = 0, I, 10 I for R2 in [0.1, 10] lie on Jc in [1, 100] (log axis)",
-      _pareto, verdict="differs",
-      why="P0 = 10 I at R2 = 0.1 starts at u(0) = -R2^-1 b (P0 x0)_2 = -200 with an initial "
-          "gain of 100 1/s, so Jc ~ u(0)^2 / 200 = 200 (421 measured) exceeds the axis; P0 = 0 "
-          "at R2 = 10 falls to Jc = 0.32, below it (docs/examples.md, 4.1)",
-      test=PARETO_TEST)
-claim("4.2b", "4.2", "Fig. 4.5",
-      "the Pareto curves of P0 = 0, I, 10 I for R2 in [10, 100] span Jc over the decades "
-      "[1e-2, 1e1] (log axis)",
-      _pareto, test=PARETO_TEST)
-claim("4.3b", "4.3", "Fig. 4.7",
-      "the Pareto curves for R2 in [0.1, 10] lie on Jc in [0, 4], Js in [9, 13.5]",
-      _pareto, verdict="differs",
-      why="every datum is printed (plant, weights, x0, Q0, V1, V2) and the costs are fixed by "
-          "them: all three P0 at R2 >= 5.6 cost Js 13.6-15.0, above the axis (docs/examples.md, "
-          "4.3)",
-      test=PARETO_TEST)
-claim("4.4b", "4.4", "Fig. 4.9",
-      "the Pareto curves of the three P0 for R2 in [10, 100] lie on Jc in [0, 7], Js in [12, 28]",
-      _pareto, verdict="differs",
-      why="P0 = 10 I lies at Js 45, Jc 18 for R2 = 10 (37.5 and 13.9 in an independent "
-          "integration that keeps B(t) inside each step) and beyond the axes over most of the "
-          "range: with Q0 = 0 the estimate stays near 0 while Q(t) builds up, and the large "
-          "initial gain of P0 = 10 I acts on that wrong estimate; P0 = 0 and I lie on the axes. "
-          "The disc's C and spin rate are not printed (docs/examples.md, 4.4)",
-      test=T4 + "test_example_4_4_P0_10I_lies_outside_fig_4_9")
+
+
+def _pareto_claim(id: str, fig: str, thesis: str, why: str = "", test: str = PARETO_TEST):
+    """A claim on where a Pareto figure's curves lie; a ``why`` makes it one that differs."""
+    claim(id, id[:-1], fig, thesis, _pareto, test=test,
+          **(dict(verdict="differs", why=why) if why else {}))
+
+
+_pareto_claim(
+    "4.1b", "Fig. 4.3",
+    "the Pareto curves of P0 = 0, I, 10 I for R2 in [0.1, 10] lie on Jc in [1, 100] (log axis)",
+    "P0 = 10 I at R2 = 0.1 starts at u(0) = -R2^-1 b (P0 x0)_2 = -200 with an initial gain of "
+    "100 1/s, so Jc ~ u(0)^2 / 200 = 200 (421 measured) exceeds the axis; P0 = 0 at R2 = 10 "
+    "falls to Jc = 0.32, below it (docs/examples.md, 4.1)")
+_pareto_claim(
+    "4.2b", "Fig. 4.5",
+    "the Pareto curves of P0 = 0, I, 10 I for R2 in [10, 100] span Jc over the decades "
+    "[1e-2, 1e1] (log axis)")
+_pareto_claim(
+    "4.3b", "Fig. 4.7",
+    "the Pareto curves for R2 in [0.1, 10] lie on Jc in [0, 4], Js in [9, 13.5]",
+    "every datum is printed (plant, weights, x0, Q0, V1, V2) and the costs are fixed by them: "
+    "all three P0 at R2 >= 5.6 cost Js 13.6-15.0, above the axis (docs/examples.md, 4.3)")
+_pareto_claim(
+    "4.4b", "Fig. 4.9",
+    "the Pareto curves of the three P0 for R2 in [10, 100] lie on Jc in [0, 7], Js in [12, 28]",
+    "computed over nine R2: P0 = 10 I at R2 = 10 lies at Js 45, Jc 18 (37.5, 13.9 in an "
+    "independent integration that keeps B(t) inside each step), above the axes: with Q0 = 0 "
+    "the estimate stays near 0 while Q(t) builds up, and P0 = 10 I's large initial gain acts "
+    "on that wrong estimate; from R2 = 13 on all three curves fall below Js = 12 (to 9.2). The "
+    "disc's C and spin rate, which the costs depend on, are not printed (docs/examples.md, 4.4)",
+    test=T4 + "test_example_4_4_P0_10I_lies_outside_fig_4_9")
 
 claim("4.5a", "4.5", "Fig. 4.11",
       "the uncontrolled beam under the periodic axial load is unstable: v(x_a) grows",
@@ -587,13 +591,13 @@ claim("4.5c", "4.5", "Fig. 4.12 (a)",
                  f"with noise, {_g(s['variants']['no disturbance']['v_xa_tail_rms_m'])} m without; "
                  f"peak {_span(s['variants']['with disturbance']['v_xa_range_m'])} m"),
       test=T4 + "test_example_4_5_noise_leaves_a_small_deflection")
-claim("4.5d", "4.5", "Fig. 4.13",
-      "the Pareto curves lie on Jc in [0, 500], Js in [2.5, 5.5]",
-      _pareto, verdict="differs",
-      why="without the noise the loop is linear with gains independent of x, so Js and Jc both "
-          "scale with |x0|^2 and Jc / Js does not depend on the unprinted x(0): it is 2.6e3 at "
-          "R2 = 1e-3, where the axes allow at most 500 / 2.5 = 200 (docs/examples.md, 4.5)",
-      test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
+_pareto_claim(
+    "4.5d", "Fig. 4.13",
+    "the Pareto curves lie on Jc in [0, 500], Js in [2.5, 5.5]",
+    "without the noise the loop is linear with gains independent of x, so Js and Jc both scale "
+    "with |x0|^2 and Jc / Js does not depend on the unprinted x(0): it is 2.6e3 at R2 = 1e-3, "
+    "where the axes allow at most 500 / 2.5 = 200 (docs/examples.md, 4.5)",
+    test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
 claim("4.6a", "4.6", "Fig. 4.14",
       "tracking FPRE follows a unit step command (5 s) and rejects a unit step disturbance (30 s)",
       lambda s: f"max |z| over the last 6 s: {_g(s['variants']['step']['final_error'])}",
