@@ -257,7 +257,8 @@ def test_example_2_6_fpre_transient_matches_an_adaptive_integration():
     peak = np.max(np.abs(sol.y[:2]))
     assert np.max(np.abs(tr.x[:301].T - sol.y[:2])) < 0.05 * peak
     # The claim 2.6d differs: the printed data's transient peaks at 16, far below the +-300
-    # axis of Fig. 2.11 (a); the example's own adaptive run (max_step 0.01 s) agrees.
+    # axis of Fig. 2.11 (a); the example's own adaptive run agrees to 2 %, the two sampling the
+    # peak (rates ~50/s) on different grids of at most 0.01 s.
     assert 14.0 < peak < 18.0
     assert ch2.fpre_transient_peak(1.0) == pytest.approx(peak, rel=0.02)
     # R2 = 10 gives the +-300 scale (peak 251), but then BPRE tf = 3 s turns unstable at

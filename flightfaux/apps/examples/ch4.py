@@ -43,27 +43,25 @@ Choices where the thesis is silent or garbled (also in each example's notes):
   tracking case).  The disc's loops are slow (R2 >= 10): they need 120 s, twice
   the span of Figs. 4.4 and 4.8, to reach 1 %, so the disc runs 120 s.
 
-What the examples find (see the tests):
-- FPRE stabilises the Mathieu equation, whose open loop diverges, and the disc.
+What the examples find (their claims, at the end of this module, say it in numbers):
+- FPRE stabilises the Mathieu equation, whose open loop diverges, and the disc
+  (in 120 s), from P0 = 0, I and 10 I, full state and output feedback.  The
+  Pareto curves leave the thesis's axes in 4.1, 4.3, 4.4 and 4.5 (4.2's stay).
 - Example 4.5 with the printed positions: x_a = L/4 is a node of mode 4 and
   x_s = L/3 a node of mode 3, so mode 4 is uncontrollable and mode 3
   unobservable; the ARE has no stabilising solution, yet the FPRE runs (those
   modes are decoupled and start at rest; x_d = 3L/4 is also a node of mode 4).
-  The open loop grows about 300-fold in 1 s from f_1(0), much faster than the
-  +-0.4 m of Fig. 4.11, and the closed loop's first mode peaks at ~0.8 m while
-  the FPRE builds up its gain from P0 = 0, then decays (about threefold per
-  0.5 s); with R2 = 1e-3 it is still at 17 % of f_1(0) at 3 s, so the
-  tenfold criterion reports "not converged", while R2 = 0.1 meets it.
-- Example 4.7: with the integrator alone the error does not vanish: a residual
-  oscillation at the stiffness frequency stays, for output feedback (|z| ~ 0.2)
-  and also, smaller (|z| ~ 0.02), for full-state feedback, where the thesis
-  reports none.  With the oscillator at the stiffness frequency in the internal
-  model the residual falls by orders of magnitude, to the second harmonic
-  (2 omega), which the internal model lacks; with R2 = 10^8 it stays at
-  3e-3.  The harmonic case from Pa,0 = I6 starts with almost no gain: the
+  With the printed B and D1 the nominal R2 = 1e-3 regulates the beam within
+  3 s (5.8e-5 of ||x0||); the point-force scaling made that R2 876 times
+  lighter, and its loop is still at 22 % then.
+- Example 4.7: with the integrator alone a residual oscillation at the
+  stiffness frequency stays, for output feedback (amplitude 0.22) and also,
+  smaller (0.017), for full-state feedback, where the thesis reports none.
+  The oscillator at the stiffness frequency removes it, leaving the second
+  harmonic.  The harmonic case from Pa,0 = I6 starts with almost no gain: the
   unstable plant reaches |z| ~ 25 and u ~ 7e3 (Fig. 4.18 shows +-100) before
-  the gain builds up; z then settles at 7e-4 (full state) and 2.4e-3 (output),
-  the disturbance at 0.05 rad/sample being outside the internal model.
+  the gain builds up; with Fig. 4.17's Pa,0 = Pa, R2 = 10^8 it keeps to the
+  figure's scales.
 - Example 4.6: the step command is followed to 5.5e-4 (periodic residual of
   the LTV loop); the harmonic command leaves |z| ~ 0.14, since the forward g
   of (4.27) is the causal response of a stable filter where the optimal g of
@@ -564,8 +562,9 @@ _pareto_claim(
 _pareto_claim(
     "4.3b", "Fig. 4.7",
     "the Pareto curves for R2 in [0.1, 10] lie on Jc in [0, 4], Js in [9, 13.5]",
-    "every datum is printed (plant, weights, x0, Q0, V1, V2) and the costs are fixed by them: "
-    "all three P0 at R2 >= 5.6 cost Js 13.6-15.0, above the axis (docs/examples.md, 4.3)")
+    "the data are printed (plant, weights, Q0, V1, V2; x0 = [2, 2] is Example 4.1's) and fix "
+    "the costs: all three P0 at R2 >= 5.6 cost Js 13.6-15.0, above the axis (docs/examples.md, "
+    "4.3)")
 _pareto_claim(
     "4.4b", "Fig. 4.9",
     "the Pareto curves of the three P0 for R2 in [10, 100] lie on Jc in [0, 7], Js in [12, 28]",
