@@ -9,6 +9,7 @@ from scipy.integrate import solve_ivp
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION
 from flightfaux.apps.examples import ch4
+from flightfaux.apps.examples.ch2 import fills_axis
 from flightfaux.apps.examples.registry import available, run_example
 from flightfaux.models import flexible_beam, mathieu, rotating_disc
 
@@ -203,6 +204,21 @@ def test_example_4_7_oscillator_at_the_stiffness_frequency_removes_that_residual
     # fit) and what remains is the second harmonic, which the internal model lacks.
     assert a1 < 1e-5 * before and a2 > 10 * a1
     assert np.abs(tr.z[-1000:, 0]).max() < 1e-6
+
+
+def test_error_panels_of_examples_4_6_and_4_7_fill_the_thesis_axes():
+    # The panels' extremes must fall in the outer tick intervals of the thesis's axes
+    # (ch2.fills_axis).  4.6 over 10 s of its 60: its lowest sample lies at 4.7 s, where q
+    # crosses the zero command just before the step; 4.7's runs at full length.
+    cases = ch4.internal_model_cases()
+    runs = {"4.6": ch4.tracking_runs(horizon_s=10.0),
+            "4.7": {k: ch4.internal_model_run(cases[k]) for k in (
+                "step, full state", "step, output", "step + oscillator, output",
+                "ramp/step + oscillator, output")}}
+    for example, panels in ch4.ERROR_PANELS.items():
+        summary = {"example": example, "variants": ch4.tracked(runs[example], np.eye(2))}
+        for fig, (names, axis, tick) in panels.items():
+            assert fills_axis(*ch4._joint_ln_z(summary, names), axis, tick), fig
 
 
 def test_example_4_7_harmonic_case_from_identity_has_a_large_transient():

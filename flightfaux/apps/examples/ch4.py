@@ -610,6 +610,30 @@ claim("4.6b", "4.6", "Fig. 4.15",
           "commands: a harmonic command leaves a residual at its own frequency (docs/examples.md, 4.6)",
       test=T4 + "test_example_4_6_harmonic_command_leaves_a_residual")
 
+def _joint_ln_z(s, names) -> list[float]:
+    """[min, max] of ln|z| over the curves one figure draws together."""
+    ranges = [s["variants"][k]["ln_z_range"] for k in names]
+    return [min(r[0] for r in ranges), max(r[1] for r in ranges)]
+
+
+#: The curves each error panel draws, its axis and tick spacing, as the thesis prints them.
+ERROR_PANELS = {"4.6": {"Fig. 4.14 (b)": (("step",), (-40.0, 20.0), 20.0)},
+                "4.7": {"Fig. 4.16 (b)": (("step, full state", "step, output"), (-20.0, 10.0), 10.0),
+                        "Fig. 4.17 (b)": (("step + oscillator, output",
+                                           "ramp/step + oscillator, output"), (-20.0, 10.0), 10.0)}}
+
+
+def _error_panels(s) -> str:
+    return "; ".join(f"{fig}: ln|z| {_span(_joint_ln_z(s, names))} on {list(axis)}"
+                     for fig, (names, axis, _) in ERROR_PANELS[s["example"]].items())
+
+
+claim("4.6c", "4.6", "Fig. 4.14 (b)",
+      "ln|z| of the step case spans the axis [-40, 20] (ticks every 20)",
+      _error_panels, test=T4 + "test_error_panels_of_examples_4_6_and_4_7_fill_the_thesis_axes")
+claim("4.7e", "4.7", "Figs. 4.16 (b), 4.17 (b)",
+      "ln|z| of the step and ramp/step cases spans the axes [-20, 10] (ticks every 10)",
+      _error_panels, test=T4 + "test_error_panels_of_examples_4_6_and_4_7_fill_the_thesis_axes")
 claim("4.7a", "4.7", "Fig. 4.16",
       "integrator internal model, output feedback: a residual oscillation at the stiffness "
       "frequency stays in x1",
