@@ -40,7 +40,8 @@ def test_example_4_3_output_feedback_stabilises_the_mathieu_equation():
     # inside the standard meaning already.
     runs = ch4._mathieu_runs(1.0, output=True, horizon_s=10.0)
     for label, tr in runs.items():
-        assert tr.completed and tr.final_state_norm() < REGULATION_FRACTION * np.linalg.norm(mathieu.X0), label
+        assert tr.completed, label
+        assert tr.final_state_norm() < REGULATION_FRACTION * np.linalg.norm(mathieu.X0), label
 
 
 def disc_run(R2, P0_scale, output):

@@ -44,11 +44,13 @@ Lyapunov decrease at first, as Fig. 2.9 (b) illustrates.
 
 The other examples: Proposition 2 (2.2) fails for Pf = (2.44) on
 [3.24, 5) s, the thesis's [3.2, 5]; Proposition 4 (2.4) fails for P0 = (2.66)
-on (0, 2.27] s, where the thesis reads [0, 2.4]; in 2.6 A_cl is unstable on
+on (0, 2.27] s, where the thesis reads [0, 2.4] (an adaptive integration agrees
+with the closed form); in 2.6 A_cl is unstable on
 [1.38, 3] s for BPRE tf = 3 s ([1.4, 3] in the thesis), from 8.38 s for tf =
 10 s, and on [0, 1.62] s for FPRE (the thesis: [0, 2]); the FPRE transient
 peaks at |x| ~ 16, confirmed by an adaptive integration of the coupled
-(x, P) equations, while the axis of Fig. 2.11 (a) spans +-300.
+(x, P) equations, while the axis of Fig. 2.11 (a) spans +-300: that scale
+needs R2 = 10 (peak 251), which Fig. 2.10's BPRE onset at 1.4 s rules out.
 """
 
 from __future__ import annotations
@@ -588,48 +590,50 @@ def example_2_6() -> ExampleOutput:
 T2 = "tests/examples/test_ch2.py::"
 
 
-def _g(x) -> str:
+def number(x) -> str:
+    """A measured number as the claims print it: three significant digits."""
     return f"{x:.3g}"
 
 
-def _span(r) -> str:
-    return f"[{r[0]:.3g}, {r[1]:.3g}]"
+def span(r) -> str:
+    """[min, max] as the claims print it."""
+    return f"[{number(r[0])}, {number(r[1])}]"
 
 
 def _spans(intervals_s) -> str:
-    return ", ".join(map(_span, intervals_s)) or "nowhere"
+    return ", ".join(map(span, intervals_s)) or "nowhere"
 
 
 claim("2.1a", "2.1", "Fig. 2.1, Theorem 1",
       "for each fixed t, the BPRE P(t) converges to P as tf grows, for the stable plant (2.30) "
       "and the unstable (2.31)",
       lambda s: "; ".join(f"({eq}) ||P(0) - P|| / ||P|| at tf = 5, 10, 15 s: " + ", ".join(
-          _g(s["variants"][f"{eq} tf={tf}"]["P_gap_at_t0"]) for tf in (5, 10, 15))
+          number(s["variants"][f"{eq} tf={tf}"]["P_gap_at_t0"]) for tf in (5, 10, 15))
           for eq in ("2.30", "2.31")),
       test=T2 + "test_example_2_1_theorem_1_gap_shrinks_as_tf_grows")
 claim("2.1b", "2.1", "Fig. 2.1 (a), (b)",
       "ln||P(t) - P|| over tf = 5, 10, 15 s spans the axes [-30, 10] for (2.30) and [-40, 10] "
       "for (2.31) (ticks every 10)",
-      lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
+      lambda s: f"(2.30) {span(s['ln_gap_range']['2.30'])}, (2.31) {span(s['ln_gap_range']['2.31'])}",
       test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
 claim("2.3a", "2.3", "Fig. 2.3, Theorem 2",
       "the FPRE P(t) from P0 = 5 I converges to P as t grows, for (2.30) and (2.31)",
-      lambda s: "; ".join(f"({eq}) ||P(10 s) - P|| / ||P|| = {_g(s['variants'][eq]['P_gap_at_end'])}, "
-                          f"integrated law against (2.48): {_g(s['variants'][eq]['law_vs_closed_form'])}"
+      lambda s: "; ".join(f"({eq}) ||P(10 s) - P|| / ||P|| = {number(s['variants'][eq]['P_gap_at_end'])}, "
+                          f"integrated law against (2.48): {number(s['variants'][eq]['law_vs_closed_form'])}"
                           for eq in ("2.30", "2.31")),
       test=T2 + "test_example_2_3_fpre_law_follows_the_closed_form_and_converges")
 claim("2.3b", "2.3", "p. 28 (Example 2.3)",
       "on [0, 10] s the FPRE solution is the mirror image of the BPRE solution with tf = 10 s",
       lambda s: "max ||P_FPRE(t) - P_BPRE(10 - t)|| / ||P||: " + ", ".join(
-          f"({eq}) {_g(v)}" for eq, v in s["mirror_of_bpre"].items()),
+          f"({eq}) {number(v)}" for eq, v in s["mirror_of_bpre"].items()),
       test=T2 + "test_closed_forms_2_20_and_2_48_match_integration_and_each_other")
 claim("2.3c", "2.3", "Fig. 2.3 (a), (b)",
       "ln||P(t) - P|| spans the axes [-15, 5] for (2.30) (ticks every 5) and [-40, 10] for (2.31)",
-      lambda s: f"(2.30) {_span(s['ln_gap_range']['2.30'])}, (2.31) {_span(s['ln_gap_range']['2.31'])}",
+      lambda s: f"(2.30) {span(s['ln_gap_range']['2.30'])}, (2.31) {span(s['ln_gap_range']['2.31'])}",
       test=T2 + "test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes")
 def _proposition(v: dict, bound: str, condition: str) -> str:
     fails = v["violation_intervals_s"]
-    return (f"lambda_min of {condition} = {_g(v['condition_lambda_min'])}; P(t) < P: "
+    return (f"lambda_min of {condition} = {number(v['condition_lambda_min'])}; P(t) < P: "
             f"{v['P_t_below_P']}; {bound} <= P(t) "
             + (f"fails on {_spans(fails)} s" if fails else "holds throughout"))
 
@@ -654,68 +658,83 @@ for _ex, _fig, _bound, _cond, _holds, _fails, _interval in (
                   "form (2.48), confirmed by an adaptive integration of (2.46), changes sign "
                   "there, so P0 <= P(t) holds on (2.27, 2.4] s; the other statements hold "
                   "(docs/examples.md, 2.4)")))
+def _relative(v: dict, x0) -> str:
+    """||x(t_end)|| / ||x0|| of one variant."""
+    return number(v["final_error"] / np.linalg.norm(x0))
+
+
+def _pendulum_costs(s) -> str:
+    v = s["variants"]
+    return "Js / Jc: " + ", ".join(f"{k} {number(v[k]['Js'])} / {number(v[k]['Jc'])}"
+                                   for k in ("FPRE P0=P+I", "FPRE P0=I", "FPRE P0=0"))
+
+
+def _dominance(s) -> str:
+    c = s["pareto_claims"]
+    return "every point of P0 = I and P0 = 0 dominated by one of P0 = P + I: " + ", ".join(
+        f"Pf={pf} {all(c[f'Pf={pf}: FPRE P0=P+I dominates FPRE P0={o}'] for o in ('I', '0'))}"
+        for pf in ("I", "0"))
+
+
+def _transient(v: dict, t_end: str) -> str:
+    return (f"unstable on {_spans(v['unstable_intervals_s'])} s, ln gap {span(v['ln_gap_range'])}, "
+            f"||x({t_end})|| / ||x0|| = {_relative(v, lti.X0['2.96'])}")
+
+
 claim("2.5a", "2.5", "Figs. 2.5, 2.6",
       "LQ, BPRE (Pf = I, 0, tf = 15 s) and FPRE (P0 = I, 0, P + I) bring the pendulum upright",
       lambda s: "||x(15 s)|| / ||x0||: " + ", ".join(
-          f"{k} {_g(v['final_error'] / np.linalg.norm(lti.X0['2.92']))}" for k, v in s["variants"].items()),
+          f"{k} {_relative(v, lti.X0['2.92'])}" for k, v in s["variants"].items()),
       test=T2 + "test_example_2_5_every_controller_regulates_and_P_plus_I_is_the_best_fpre")
 claim("2.5b", "2.5", "p. 38",
       "FPRE with P0 = P + I gives a better response than P0 = I and P0 = 0",
-      lambda s: "Js / Jc: " + ", ".join(f"{k} {_g(s['variants'][k]['Js'])} / {_g(s['variants'][k]['Jc'])}"
-                                        for k in ("FPRE P0=P+I", "FPRE P0=I", "FPRE P0=0")),
+      _pendulum_costs,
       test=T2 + "test_example_2_5_every_controller_regulates_and_P_plus_I_is_the_best_fpre")
 claim("2.5c", "2.5", "(2.93)",
       "the ARE solution P of the pendulum is the printed (2.93)",
-      lambda s: "largest entry difference from (2.93): " + _g(np.max(np.abs(
+      lambda s: "largest entry difference from (2.93): " + number(np.max(np.abs(
           np.subtract(s["P_are"], s["P_are_printed_2_93"])))),
       test=T2 + "test_example_2_5_are_is_the_printed_2_93")
 claim("2.5d", "2.5", "Fig. 2.7 (a), (b)",
       "ln||P(t) - P|| of BPRE and FPRE falls to the bottom of the axes, -30 (ticks every 10)",
-      lambda s: f"BPRE {_span(s['ln_gap_range']['BPRE'])}, FPRE {_span(s['ln_gap_range']['FPRE'])}",
+      lambda s: f"BPRE {span(s['ln_gap_range']['BPRE'])}, FPRE {span(s['ln_gap_range']['FPRE'])}",
       test=T2 + "test_example_2_5_ln_gap_reaches_the_bottom_of_fig_2_7")
 claim("2.5e", "2.5", "Fig. 2.8",
       "BPRE gives more efficient Pareto curves than FPRE (for Pf = I and Pf = 0 in Js)",
-      lambda s: f"{len(s['pareto']['LQ']['R2'])} R2 values in [0.1, 10]; no FPRE point below BPRE's "
-                "supporting lines: " + ", ".join(
+      lambda s: f"{len(s['pareto']['LQ']['R2'])} R2 values in [0.1, 10]; no FPRE point below "
+                "BPRE's supporting lines: " + ", ".join(
           f"Pf={pf} {s['pareto_claims'][f'Pf={pf}: BPRE more efficient than every FPRE']}"
           for pf in ("I", "0")),
       test=T2 + "test_example_2_5_pareto_claims")
 claim("2.5f", "2.5", "Fig. 2.8",
       "for FPRE, P0 = P + I gives a better Pareto curve than P0 = I and P0 = 0",
-      lambda s: "every point of P0 = I and P0 = 0 dominated by one of P0 = P + I: " + ", ".join(
-          f"Pf={pf} {s['pareto_claims'][f'Pf={pf}: FPRE P0=P+I dominates FPRE P0=I'] and s['pareto_claims'][f'Pf={pf}: FPRE P0=P+I dominates FPRE P0=0']}"
-          for pf in ("I", "0")),
-      test=T2 + "test_example_2_5_pareto_claims")
+      _dominance, test=T2 + "test_example_2_5_pareto_claims")
 claim("2.5g", "2.5", "Fig. 2.9 (b)",
       "dV/dt of the Lyapunov candidate (2.76) is positive in an initial interval: FPRE does not "
       "guarantee Lyapunov stability",
-      lambda s: "dV/dt > 0 on: " + ", ".join(f"{k} {_spans(v[:1])} s" for k, v in s["Vdot_positive_intervals_s"].items()),
+      lambda s: "dV/dt > 0 on: " + ", ".join(
+          f"{k} {_spans(v[:1])} s" for k, v in s["Vdot_positive_intervals_s"].items()),
       test=T2 + "test_example_2_5_lyapunov_derivative_formula_and_its_initial_sign")
 claim("2.6a", "2.6", "Fig. 2.10 (a), (e)",
       "BPRE, Pf = 0, tf = 3 s: A_cl is unstable on [1.4, 3] s and the state diverges at tf",
-      lambda s: (lambda v: f"unstable on {_spans(v['unstable_intervals_s'])} s; ||x(3 s)|| = {_g(v['final_error'])}")(
-          s["variants"]["BPRE tf=3"]),
+      lambda s: _transient(s["variants"]["BPRE tf=3"], "3 s"),
       test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
 claim("2.6b", "2.6", "Fig. 2.10 (b), (d), (f)",
       "BPRE, tf = 10 s: A_cl is stable on [0, 8] s, the state goes to the origin and P(t) is "
       "close to P (ln gap down to the axis's -30); for tf = 3 s P(t) stays far from P (axis "
       "[-2, 6])",
-      lambda s: (lambda v, w: f"tf = 10: unstable on {_spans(v['unstable_intervals_s'])} s, "
-                 f"||x(10 s)|| / ||x0|| = {_g(v['final_error'] / np.linalg.norm(lti.X0['2.96']))}, "
-                 f"ln gap {_span(v['ln_gap_range'])}; tf = 3: ln gap {_span(w['ln_gap_range'])}")(
-          s["variants"]["BPRE tf=10"], s["variants"]["BPRE tf=3"]),
+      lambda s: f"tf = 10 s: {_transient(s['variants']['BPRE tf=10'], '10 s')}; tf = 3 s: ln gap "
+                f"{span(s['variants']['BPRE tf=3']['ln_gap_range'])}",
       test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
 claim("2.6c", "2.6", "Fig. 2.11 (b), (c)",
       "FPRE, P0 = 0: A_cl is unstable on [0, 2] s, then P(t) approaches P and the state decays",
-      lambda s: (lambda v: f"unstable on {_spans(v['unstable_intervals_s'])} s, ln gap {_span(v['ln_gap_range'])}, "
-                 f"||x(10 s)|| / ||x0|| = {_g(v['final_error'] / np.linalg.norm(lti.X0['2.96']))}")(
-          s["variants"]["FPRE P0=0"]),
+      lambda s: _transient(s["variants"]["FPRE P0=0"], "10 s"),
       test=T2 + "test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers")
 claim("2.6d", "2.6", "Fig. 2.11 (a)",
       "the FPRE state has a large transient, drawn on an axis of +-300",
-      lambda s: f"peak |x_i| {_g(s['variants']['FPRE P0=0']['peak_state'])} (sampled loop), "
-                f"{_g(s['fpre_peak_by_R2']['1'])} (adaptive integration); with R2 = 10: "
-                f"{_g(s['fpre_peak_by_R2']['10'])}",
+      lambda s: f"peak |x_i| {number(s['variants']['FPRE P0=0']['peak_state'])} (sampled loop), "
+                f"{number(s['fpre_peak_by_R2']['1'])} (adaptive integration); with R2 = 10: "
+                f"{number(s['fpre_peak_by_R2']['10'])}",
       verdict="differs",
       why="with the printed R1 = I, R2 = 1, x0 = [3, 2] the coupled (x, P) equations have one "
           "solution, and two independent integrations of it (the sampled loop, DOP853) peak at "

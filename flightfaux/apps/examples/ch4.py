@@ -75,7 +75,7 @@ from collections.abc import Callable
 import numpy as np
 
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, TRACKING_WINDOW, claim
-from flightfaux.apps.examples.ch2 import fills_axis, finite_range
+from flightfaux.apps.examples.ch2 import finite_range, number, span
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -500,22 +500,14 @@ def example_4_7() -> ExampleOutput:
 T4 = "tests/examples/test_ch4.py::"
 
 
-def _g(x) -> str:
-    return f"{x:.3g}"
-
-
-def _span(r) -> str:
-    return f"[{r[0]:.3g}, {r[1]:.3g}]"
-
-
 def _regulation(s, names=("P0=0", "P0=I", "P0=10I")) -> str:
     x0 = {"4.1": mathieu.X0, "4.3": mathieu.X0}.get(s["example"], rotating_disc.X0)
     return "||x(t_end)|| / ||x0||: " + ", ".join(
-        f"{k} {_g(s['variants'][k]['final_error'] / np.linalg.norm(x0))}" for k in names)
+        f"{k} {number(s['variants'][k]['final_error'] / np.linalg.norm(x0))}" for k in names)
 
 
 def _pareto(s) -> str:
-    return "; ".join(f"{k}: {v['points']} points, Jc {_span(v['Jc_range'])}, Js {_span(v['Js_range'])}, "
+    return "; ".join(f"{k}: {v['points']} points, Jc {span(v['Jc_range'])}, Js {span(v['Js_range'])}, "
                      f"tradeoff {v['tradeoff']}" for k, v in s["pareto_facts"].items())
 
 
@@ -526,19 +518,20 @@ for _id, _fig, _what in (("4.1", "Fig. 4.2", "full-state FPRE"),
     _plant = "the Mathieu equation" if _id in ("4.1", "4.3") else "the rotating disc"
     claim(f"{_id}a", _id, _fig,
           f"{_what} stabilises {_plant} from P0 = 0, I and 10 I",
-          _regulation, test=T4 + ("test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0"
-                                  if _id == "4.1" else
-                                  "test_example_4_3_output_feedback_stabilises_the_mathieu_equation"
-                                  if _id == "4.3" else
-                                  "test_examples_4_2_and_4_4_fpre_brings_the_rotating_disc_home"))
+          _regulation, test=T4 + {
+          "4.1": "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0",
+          "4.3": "test_example_4_3_output_feedback_stabilises_the_mathieu_equation"}.get(
+          _id, "test_examples_4_2_and_4_4_fpre_brings_the_rotating_disc_home"))
 
 claim("4.1c", "4.1", "Fig. 4.1",
       "the uncontrolled Mathieu equation diverges from x0 = [2, 2] over 20 s",
-      lambda s: f"||x(20 s)|| / ||x0|| = {_g(s['variants']['open loop']['final_error'] / np.linalg.norm(mathieu.X0))}",
+      lambda s: "||x(20 s)|| / ||x0|| = "
+                + number(s["variants"]["open loop"]["final_error"] / np.linalg.norm(mathieu.X0)),
       test=T4 + "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0")
 claim("4.1d", "4.1", "Fig. 4.2 (b)",
       "the control input spans the axis [-20, 5] (ticks every 5)",
-      lambda s: "u: " + ", ".join(f"{k} {_span(s['variants'][k]['u_range'])}" for k in ("P0=0", "P0=I", "P0=10I")),
+      lambda s: "u: " + ", ".join(f"{k} {span(s['variants'][k]['u_range'])}"
+                                  for k in ("P0=0", "P0=I", "P0=10I")),
       test=T4 + "test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0")
 PARETO_TEST = T4 + "test_pareto_points_against_the_thesis_axes"
 
@@ -575,20 +568,31 @@ _pareto_claim(
     "disc's C and spin rate, which the costs depend on, are not printed (docs/examples.md, 4.4)",
     test=T4 + "test_example_4_4_P0_10I_lies_outside_fig_4_9")
 
+def _beam_decay(s, name: str) -> str:
+    return number(s["variants"][name]["final_error"] / np.linalg.norm(BEAM_X0))
+
+
+def _residual(s, name: str, harmonic: int = 0) -> str:
+    """Amplitude of z at (harmonic + 1) times the stiffness frequency, as the example fits it."""
+    return number(s["variants"][name]["stiffness_residual"]["amplitudes"][harmonic])
+
+
 claim("4.5a", "4.5", "Fig. 4.11",
       "the uncontrolled beam under the periodic axial load is unstable: v(x_a) grows",
-      lambda s: f"v(x_a) over 1 s from f_1(0) = 0.05 m: {_span(s['variants']['open loop']['v_xa_range_m'])} m",
+      lambda s: "v(x_a) over 1 s from f_1(0) = 0.05 m: "
+                f"{span(s['variants']['open loop']['v_xa_range_m'])} m",
       test=T4 + "test_example_4_5_open_loop_grows")
 claim("4.5b", "4.5", "Fig. 4.12 (a)",
       "FPRE output feedback with R2 = 1e-3, P0 = Q0 = 0 stabilises the beam (printed B, D1)",
-      lambda s: (f"||x(3 s)|| / ||x0|| = {_g(s['variants']['no disturbance']['final_error'] / 0.05)}; "
-                 f"point-force variant: {_g(s['variants']['no disturbance, point force']['final_error'] / 0.05)}"),
+      lambda s: (f"||x(3 s)|| / ||x0|| = {_beam_decay(s, 'no disturbance')}; "
+                 f"point-force variant: {_beam_decay(s, 'no disturbance, point force')}"),
       test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
 claim("4.5c", "4.5", "Fig. 4.12 (a)",
       "with the white-noise disturbance at x_d the deflection stays near zero",
-      lambda s: (f"rms v(x_a) over the last 0.3 s: {_g(s['variants']['with disturbance']['v_xa_tail_rms_m'])} m "
-                 f"with noise, {_g(s['variants']['no disturbance']['v_xa_tail_rms_m'])} m without; "
-                 f"peak {_span(s['variants']['with disturbance']['v_xa_range_m'])} m"),
+      lambda s: (lambda noisy, quiet: f"rms v(x_a) over the last 0.3 s: "
+                 f"{number(noisy['v_xa_tail_rms_m'])} m with noise, "
+                 f"{number(quiet['v_xa_tail_rms_m'])} m without; peak {span(noisy['v_xa_range_m'])} m")(
+          s["variants"]["with disturbance"], s["variants"]["no disturbance"]),
       test=T4 + "test_example_4_5_noise_leaves_a_small_deflection")
 _pareto_claim(
     "4.5d", "Fig. 4.13",
@@ -599,11 +603,11 @@ _pareto_claim(
     test=T4 + "test_example_4_5_printed_model_nominal_case_converges")
 claim("4.6a", "4.6", "Fig. 4.14",
       "tracking FPRE follows a unit step command (5 s) and rejects a unit step disturbance (30 s)",
-      lambda s: f"max |z| over the last 6 s: {_g(s['variants']['step']['final_error'])}",
+      lambda s: f"max |z| over the last 6 s: {number(s['variants']['step']['final_error'])}",
       test=T4 + "test_example_4_6_tracking_fpre_follows_the_step_command")
 claim("4.6b", "4.6", "Fig. 4.15",
       "tracking FPRE follows the harmonic command sin(0.5 t) under the harmonic disturbance",
-      lambda s: f"max |z| over the last 6 s: {_g(s['variants']['harmonic']['final_error'])}",
+      lambda s: f"max |z| over the last 6 s: {number(s['variants']['harmonic']['final_error'])}",
       verdict="differs",
       why="the forward g of (4.27) is the causal response of the stable filter (A^T - P S); the "
           "optimal g of (3.21) is its anti-causal response, and the two agree only for constant "
@@ -624,7 +628,7 @@ ERROR_PANELS = {"4.6": {"Fig. 4.14 (b)": (("step",), (-40.0, 20.0), 20.0)},
 
 
 def _error_panels(s) -> str:
-    return "; ".join(f"{fig}: ln|z| {_span(_joint_ln_z(s, names))} on {list(axis)}"
+    return "; ".join(f"{fig}: ln|z| {span(_joint_ln_z(s, names))} on {list(axis)}"
                      for fig, (names, axis, _) in ERROR_PANELS[s["example"]].items())
 
 
@@ -637,14 +641,14 @@ claim("4.7e", "4.7", "Figs. 4.16 (b), 4.17 (b)",
 claim("4.7a", "4.7", "Fig. 4.16",
       "integrator internal model, output feedback: a residual oscillation at the stiffness "
       "frequency stays in x1",
-      lambda s: (lambda r: f"amplitude at omega {_g(r['amplitudes'][0])}, at 2 omega {_g(r['amplitudes'][1])}, "
-                 f"mean {_g(r['mean'])}")(s["variants"]["step, output"]["stiffness_residual"]),
+      lambda s: (f"amplitude at omega {_residual(s, 'step, output')}, at 2 omega "
+                 f"{_residual(s, 'step, output', 1)}, mean "
+                 f"{number(s['variants']['step, output']['stiffness_residual']['mean'])}"),
       test=T4 + "test_example_4_7_integrator_leaves_a_residual_at_the_stiffness_frequency")
 claim("4.7b", "4.7", "Fig. 4.16",
       "integrator internal model, full-state feedback: no residual oscillation",
-      lambda s: (lambda r: f"amplitude at omega {_g(r['amplitudes'][0])} (output feedback: "
-                 f"{_g(s['variants']['step, output']['stiffness_residual']['amplitudes'][0])})")(
-          s["variants"]["step, full state"]["stiffness_residual"]),
+      lambda s: (f"amplitude at omega {_residual(s, 'step, full state')} (output feedback: "
+                 f"{_residual(s, 'step, output')})"),
       verdict="differs",
       why="holding q = 1 needs u = (alpha + beta cos(omega t)) q, a harmonic at the stiffness "
           "frequency that an integrator does not generate; the periodic FPRE gain only "
@@ -655,20 +659,20 @@ claim("4.7b", "4.7", "Fig. 4.16",
 claim("4.7c", "4.7", "Fig. 4.17",
       "an oscillator at the stiffness frequency in the internal model suppresses the residual "
       "oscillation, and the ramp/step command reduces the input's transient",
-      lambda s: (f"residual at omega {_g(s['variants']['step + oscillator, output']['stiffness_residual']['amplitudes'][0])} "
-                 f"(integrator only: {_g(s['variants']['step, output']['stiffness_residual']['amplitudes'][0])}); "
-                 f"u step {_span(s['variants']['step + oscillator, output']['u_range'])}, "
-                 f"ramp/step {_span(s['variants']['ramp/step + oscillator, output']['u_range'])}"),
+      lambda s: (f"residual at omega {_residual(s, 'step + oscillator, output')} (integrator "
+                 f"only: {_residual(s, 'step, output')}); u step "
+                 f"{span(s['variants']['step + oscillator, output']['u_range'])}, ramp/step "
+                 f"{span(s['variants']['ramp/step + oscillator, output']['u_range'])}"),
       test=T4 + "test_example_4_7_oscillator_at_the_stiffness_frequency_removes_that_residual")
 claim("4.7d", "4.7", "Fig. 4.18",
       "harmonic command and disturbance from Pa,0 = Qa,0 = I6: followed with |u| <= 100 and "
       "ln|z| within [-15, 0]",
-      lambda s: "; ".join(f"{k}: u {_span(v['u_range'])}, ln|z| {_span(v['ln_z_range'])}, "
-                          f"max |z| over the last 10 % {_g(v['final_error'])}"
+      lambda s: "; ".join(f"{k}: u {span(v['u_range'])}, ln|z| {span(v['ln_z_range'])}, "
+                          f"max |z| over the last 10 % {number(v['final_error'])}"
                           for k, v in s["variants"].items() if k.startswith("harmonic")),
       verdict="differs",
       why="from Pa,0 = I6 the gain starts near zero (Ba = Ts B = 0.01) and the Mathieu plant, "
           "unstable, runs open loop while Pa,k builds up: |z| reaches 18-25 (ln|z| ~ 3) and |u| "
-          "550-7300 for every R2 from 1e2 to 1e8 (computed); the figure's scales need a gain from the start, e.g. "
-          "Fig. 4.17's Pa,0 = Pa, R2 = 1e8 (docs/examples.md, 4.7)",
+          "550-7300 for every R2 from 1e2 to 1e8 (computed); the figure's scales need a gain "
+          "from the start, e.g. Fig. 4.17's Pa,0 = Pa, R2 = 1e8 (docs/examples.md, 4.7)",
       test=T4 + "test_example_4_7_harmonic_case_from_identity_has_a_large_transient")
