@@ -32,7 +32,7 @@ import numpy as np
 from flightfaux.sim import signals
 from flightfaux.sim.sink import Sink, SinkSet
 from flightfaux.telemetry import registry
-from flightfaux.telemetry.rerun_sink import POSE_COLUMNS
+from flightfaux.telemetry.rerun_flight import POSE_COLUMNS
 
 REQUIRED_COLUMNS = ("t_s", *POSE_COLUMNS)
 META_KEYS = ("limits", "params", "scenario")
@@ -90,7 +90,8 @@ def read_telemetry(path) -> tuple[tuple[str, ...], np.ndarray]:
     return columns, rows
 
 
-def _read_summary(run_dir: Path) -> dict:
+def read_summary(run_dir: Path) -> dict:
+    """run_dir/summary.json as a dict; {} when there is none; ValueError (one line) when unreadable."""
     path = run_dir / "summary.json"
     if not path.is_file():
         return {}
@@ -103,7 +104,7 @@ def _read_summary(run_dir: Path) -> dict:
     return summary
 
 
-def _events(summary: dict) -> list[tuple[float, str, str]]:
+def summary_events(summary: dict) -> list[tuple[float, str, str]]:
     try:
         events = [(float(e["t_s"]), str(e["text"]), str(e.get("level", "info"))) for e in summary.get("events", [])]
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
@@ -159,8 +160,8 @@ def replay(run_dir, mavlink_url: str | None = None, realtime: bool = False,
     columns, rows = read_telemetry(run_dir / "telemetry.csv")
     if len(rows) == 0:
         raise ValueError(f"{run_dir / 'telemetry.csv'}: has a header but no rows to replay")
-    summary = _read_summary(run_dir)
-    events = _events(summary)
+    summary = read_summary(run_dir)
+    events = summary_events(summary)
     t = rows[:, columns.index("t_s")]
     meta = {"columns": columns, "replay_of": str(run_dir), "duration_s": float(t[-1]),
             **{k: summary[k] for k in META_KEYS if k in summary}}

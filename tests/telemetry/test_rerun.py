@@ -24,13 +24,14 @@ F32_EPS = float(np.finfo(np.float32).eps)
 EVENTS = [(2.5, "turn entry", "info"), (11.0, "elevator saturated", "warning"), (19.0, "riccati failed", "error")]
 
 # The entity layout the issue asks for (a specification, written out here on purpose)
-PAIRED = ["altitude", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+PAIRED = ["altitude", "airspeed", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
 SCALAR_PATHS = ([f"/plots/{q}/{s}" for q in PAIRED for s in ("cmd", "actual")]
                 + ["/plots/alpha_beta/alpha", "/plots/alpha_beta/beta", "/plots/surfaces/aileron",
                    "/plots/surfaces/elevator", "/plots/surfaces/rudder", "/plots/thrust",
                    "/plots/wind/north", "/plots/wind/east", "/plots/wind/down"]
-                + [f"/controller/{c}" for c in ("P_in_norm", "P_out_norm", "K_in_norm", "K_out_norm",
-                                                 "riccati_failures")])
+                + [f"/controller/{c}" for c in ("P_norm/inner", "P_norm/outer", "K_norm/inner", "K_norm/outer",
+                                                 "riccati_failures")]
+                + [f"/controller/saturation/{i}" for i in ("aileron", "elevator", "rudder", "thrust")])
 
 
 def record(turn, path, block_s: float = 1.0):
@@ -56,7 +57,7 @@ def flight(turn, tmp_path_factory, read_rrd):
 def test_entity_paths_present(flight):
     assert set(SCALAR_PATHS) <= set(flight.temporal)
     assert {"/world/aircraft", "/world/track", "/events"} <= set(flight.temporal)
-    assert {"/world", "/world/aircraft/shape"} <= set(flight.static)
+    assert {"/world", "/world/aircraft/model", "/world/aircraft/model/axes", "/map/start"} <= set(flight.static)
     view_coordinates = flight.flat(flight.static["/world"][0], "ViewCoordinates:xyz")[0]
     assert view_coordinates == list(rr.ViewCoordinates.RIGHT_HAND_Z_DOWN.as_arrow_array()[0].as_py())
 
@@ -73,7 +74,8 @@ def test_values_equal_the_rows_in_the_figures_units(turn, flight):
     # metres, m/s and newtons pass through untouched: exactly equal
     for entity, col in (("/plots/altitude/actual", "h_m"), ("/plots/altitude/cmd", "h_cmd_m"),
                         ("/plots/u/actual", "u_mps"), ("/plots/thrust", "thrust_n"),
-                        ("/plots/wind/down", "wind_down_mps"), ("/controller/P_in_norm", "P_in_norm")):
+                        ("/plots/wind/down", "wind_down_mps"), ("/controller/P_norm/inner", "P_in_norm"),
+                        ("/controller/K_norm/outer", "K_out_norm")):
         assert np.array_equal(flight.scalars(entity)[1][:, 0], turn.col(col)), entity
     # angles are in degrees, like the thesis's figures: one rounding of x * 180/pi
     for entity, col in (("/plots/phi/actual", "phi_rad"), ("/plots/psi/cmd", "psi_cmd_rad"),
@@ -103,6 +105,7 @@ def test_track_is_logged_once_per_block_in_bulk(turn, flight):
         strips += flight.flat(batch, "LineStrips3D:strips")
     # 20 s in 10 s blocks: once when 10 s have gathered, once at close
     assert len(strips) == 2
+    assert len(flight.temporal["/map/track"]) <= 2
     last = np.array(strips[-1], dtype=float)
     assert t[-1] == pytest.approx(turn.t_s[-1], abs=1e-9) and last.shape == (len(turn.t_s), 3)
     assert np.allclose(last, np.c_[turn.col("north_m"), turn.col("east_m"), -turn.col("h_m")], rtol=F32_EPS)
@@ -111,22 +114,31 @@ def test_track_is_logged_once_per_block_in_bulk(turn, flight):
         assert len(flight.temporal[entity]) <= 2, entity
 
 
+def events_of(rec):
+    """(t, text, level) of every event, in time order."""
+    batches = rec.temporal["/events"]
+    rows = [(t, text, level) for b in batches for t, text, level in
+            zip(rec.times(b), rec.flat(b, "TextLog:text"), rec.flat(b, "TextLog:level"))]
+    return sorted(rows, key=lambda e: e[0])
+
+
 def test_events_are_text_logs_on_sim_time(flight):
-    batches = flight.temporal["/events"]
-    texts = [x for b in batches for x in flight.flat(b, "TextLog:text")]
-    levels = [x for b in batches for x in flight.flat(b, "TextLog:level")]
-    stamps = np.concatenate([flight.times(b) for b in batches])
-    assert texts == [e[1] for e in EVENTS]
-    assert levels == ["INFO", "WARN", "ERROR"]
-    assert stamps == pytest.approx([e[0] for e in EVENTS], abs=1e-9)
+    given = [e for e in events_of(flight) if e[1] in {text for _, text, _ in EVENTS}]
+    assert [e[1] for e in given] == [e[1] for e in EVENTS]
+    assert [e[2] for e in given] == ["INFO", "WARN", "ERROR"]
+    assert [e[0] for e in given] == pytest.approx([e[0] for e in EVENTS], abs=1e-9)
 
 
 def test_default_blueprint(flight):
     origins = {origin for _, origin in flight.views}
-    assert ("3D", "world") in flight.views
-    assert {"plots/altitude", "plots/phi", "plots/theta", "plots/psi", "plots/surfaces",
-            "plots/thrust", "controller"} <= origins
-    assert {kind for kind, _ in flight.views} >= {"3D", "TimeSeries", "TextLog"}
+    kinds = [kind for kind, _ in flight.views]
+    assert kinds.count("3D") >= 2 and "Map" in kinds and "TextLog" in kinds  # followed + whole, map
+    assert {"world", "map", "events"} <= origins
+    # one unit per panel: P and K norms, surfaces and thrust each in a view of their own
+    contents = [q for q in flight.view_contents if len(q) == 1]
+    for group in ("controller/P_norm", "controller/K_norm", "plots/surfaces", "plots/thrust",
+                  "controller/saturation", "plots/altitude", "plots/phi", "plots/wind"):
+        assert [f"{group}/**"] in contents, group
 
 
 def test_runs_in_one_process_do_not_mix(turn, make_turn, tmp_path, read_rrd):
@@ -244,8 +256,14 @@ def test_an_example_s_runs_make_one_recording(tmp_path, read_rrd):
     # the discrete run is on the step sequence only
     assert "sim_time" not in rec.temporal["/variants/SDRE/x/x1"][0].schema.names
     assert rec.views and {kind for kind, _ in rec.views} == {"TimeSeries"}
-    assert len(rec.views) == 4  # one plot each for x1, x2 (m), u and z, with every run in it
+    assert len(rec.views) == 5  # one plot each for x1, x2 (m), u, z and ln|z|, with every run in it
     contents = sorted(rec.view_contents, key=len)
-    assert [len(c) for c in contents] == [1, 2, 2, 2] and contents[0] == [r"variants/FPRE\ tracking/z"]
+    assert [len(c) for c in contents] == [1, 1, 2, 2, 2]
+    assert sorted(contents[:2]) == [[r"variants/FPRE\ tracking/ln_abs_z"], [r"variants/FPRE\ tracking/z"]]
+    # the thesis's log-error, the natural log of |z| (scalars are float64: exact); z = 0 at t = 0
+    # has no log, and is a gap (NaN) rather than -inf
+    _, ln_z = rec.scalars(r"/variants/FPRE\ tracking/ln_abs_z")
+    z = runs["FPRE tracking"].z
+    assert np.array_equal(ln_z[z != 0], np.log(np.abs(z[z != 0]))) and np.all(np.isnan(ln_z[z == 0]))
     assert len(rec.recordings) == 1
 
