@@ -1,4 +1,4 @@
-"""Command line: ``flightfaux example``, ``fly``, ``replay``, ``sweep``, ``reproduce``.
+"""Command line: ``flightfaux example``, ``fly``, ``replay``, ``compare``, ``sweep``, ``reproduce``.
 
 Thin on purpose: every command is one call of the library.  Bad input is one
 line on stderr and exit code 2; no traceback.
@@ -127,6 +127,20 @@ def _replay(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from flightfaux.apps.compare import compare
+
+    out = _run_folder("compare", Path(args.out))
+    try:
+        result = compare(args.run_dirs, out, rerun_target=args.rerun, aircraft_scale=args.rerun_aircraft_scale)
+    except ValueError as exc:
+        raise UsageError(f"flightfaux compare: {exc}") from None
+    print(result["markdown"], end="")
+    recorded = f" and {args.rerun}" if args.rerun else ""
+    print(f"wrote {out}/compare.md, compare.csv, {len(result['figures'])} figures{recorded}")
+    return 0
+
+
 def _add_sink_options(p, command: str) -> None:
     """The options of every sink kind that ``command`` offers (flightfaux.telemetry.registry)."""
     from flightfaux.telemetry import registry
@@ -245,6 +259,20 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("run_dir", metavar="DIR", help="a folder written by flightfaux fly")
     _add_sink_options(rp, "replay")
     rp.set_defaults(func=_replay)
+
+    cp = sub.add_parser("compare", help="put two or more finished runs side by side: one Rerun recording, "
+                                         "figures and a table of metrics",
+                        description="Overlay run folders written by flightfaux fly: each run named by its "
+                                    "controller and seed. Writes compare.md, compare.csv and compare_*.png "
+                                    "to --out and prints the table; --rerun records them all in one recording.")
+    cp.add_argument("run_dirs", metavar="RUN_DIR", nargs="+", help="folders written by flightfaux fly")
+    cp.add_argument("--rerun", metavar="TARGET",
+                    help="record the runs for Rerun: a .rrd path, 'spawn' or a viewer URL")
+    cp.add_argument("--rerun-aircraft-scale", metavar="S", type=float, default=None,
+                    help="draw the aircraft S times its size (default 20: visible on a 400 m turn)")
+    cp.add_argument("--out", metavar="DIR", default="out/compare",
+                    help="folder for the table and figures (default out/compare)")
+    cp.set_defaults(func=_compare)
 
     from flightfaux.apps.sweeps import add_sweep_arguments
 
