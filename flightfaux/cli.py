@@ -130,7 +130,7 @@ def _replay(args) -> int:
 def _compare(args) -> int:
     from flightfaux.apps.compare import compare
 
-    out = _run_folder("compare", Path(args.out))
+    out = Path(args.out)  # made once the runs are read: a bad folder given leaves nothing behind
     try:
         result = compare(args.run_dirs, out, rerun_target=args.rerun, aircraft_scale=args.rerun_aircraft_scale)
     except ValueError as exc:

@@ -152,11 +152,8 @@ def csv_text(table: list[dict]) -> str:
 
 # ---- the recording ------------------------------------------------------------------
 
-def record(runs: list[Run], target: str, aircraft_scale: float | None = None) -> None:
-    """Every run into one Rerun recording at ``target`` (as RerunSink takes it)."""
-    from flightfaux.telemetry.rerun_sink import AIRCRAFT_SCALE, RerunSink
-
-    sink = RerunSink(target, AIRCRAFT_SCALE if aircraft_scale is None else aircraft_scale)
+def record(runs: list[Run], sink) -> None:
+    """Every run into the one recording of ``sink`` (a RerunSink), one run after another."""
     fan = SinkSet([sink])
     for r in runs:
         fan.open({"columns": r.columns, "run": r.name, "recording": "compare: " + ", ".join(x.name for x in runs),
@@ -169,7 +166,7 @@ def record(runs: list[Run], target: str, aircraft_scale: float | None = None) ->
         fan.close(r.summary)
     fan.finish()
     if sink not in fan.sinks:
-        raise ValueError(f"the recording {target} could not be made; see the error above")
+        raise ValueError(f"the recording {sink.target} could not be made; see the error above")
 
 
 # ---- the figures --------------------------------------------------------------------
@@ -244,20 +241,24 @@ def compare(run_dirs, out_dir=None, rerun_target: str | None = None,
     """Compare the runs of ``run_dirs``: the metrics table (markdown, and compare.md,
     compare.csv and the figures in ``out_dir`` if given), and a recording at ``rerun_target``
     if given.  Returns {"runs", "from_s", "table", "markdown", "figures"}."""
-    if rerun_target is not None:
-        from flightfaux.telemetry.rerun_sink import validate_target
+    sink = None
+    if rerun_target is not None:  # made first: a bad target or scale is refused before anything is read
+        from flightfaux.telemetry.rerun_sink import AIRCRAFT_SCALE, RerunSink
 
-        validate_target(rerun_target)  # before anything is read or written
+        sink = RerunSink(rerun_target, AIRCRAFT_SCALE if aircraft_scale is None else aircraft_scale)
     runs = load(run_dirs)
     from_s, table = metrics(runs)
     text = markdown(from_s, table)
     files = []
     if out_dir is not None:
         out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "compare.md").write_text(text)
-        (out / "compare.csv").write_text(csv_text(table))
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "compare.md").write_text(text)
+            (out / "compare.csv").write_text(csv_text(table))
+        except OSError as exc:
+            raise ValueError(f"cannot write to {out} ({exc.strerror or exc})") from None
         files = write_figures(runs, out)
-    if rerun_target is not None:
-        record(runs, rerun_target, aircraft_scale)
+    if sink is not None:
+        record(runs, sink)
     return {"runs": [r.name for r in runs], "from_s": from_s, "table": table, "markdown": text, "figures": files}

@@ -108,7 +108,8 @@ def _cli(*args):
                           capture_output=True, text=True, timeout=120)
 
 
-@pytest.mark.parametrize("case", ["one folder", "not a run", "no such folder", "bad target", "empty run"])
+@pytest.mark.parametrize("case", ["one folder", "not a run", "no such folder", "bad target", "empty run",
+                                  "bad scale", "out is a file"])
 def test_bad_input_is_one_line_and_exit_2(case, runs, tmp_path):
     folders, (turn, _) = runs
     not_a_run = tmp_path / "notes"
@@ -122,10 +123,13 @@ def test_bad_input_is_one_line_and_exit_2(case, runs, tmp_path):
         "no such folder": ((folders[0], tmp_path / "gone"), "no such folder"),
         "bad target": ((*folders, "--rerun", "x.csv"), "bad Rerun target"),
         "empty run": ((folders[0], empty), "no rows"),
+        "bad scale": ((*folders, "--rerun", tmp_path / "c.rrd", "--rerun-aircraft-scale", "0"), "aircraft scale"),
+        "out is a file": ((*folders, "--out", folders[0] / "telemetry.csv"), "cannot write to"),
     }[case]
-    r = _cli(*args, "--out", tmp_path / "out")
+    r = _cli(*args, "--out", tmp_path / "out") if case != "out is a file" else _cli(*args)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and words in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()  # nothing written for a refused comparison
 
 
 def test_an_earlier_version_s_folder_compares_and_replays(runs, turn, tmp_path, read_rrd):
