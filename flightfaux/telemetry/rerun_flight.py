@@ -166,8 +166,8 @@ class FlightRun:
 
     ``base``: "" for a single flight, "runs/<run>/" in a comparison (``number`` then picks
     the run's colour and ``name`` heads its series); ``scale``: the aircraft model's scale;
-    ``on_layout()``: called when the first sample has come (:attr:`start_pose` is known) and
-    at close (:meth:`latlon_bounds` holds the whole track).
+    ``on_layout(final)``: called when the first sample has come (:attr:`start_pose` is known)
+    and at close (``final``: :meth:`latlon_bounds` holds the whole track).
     """
 
     def __init__(self, columns, meta: dict, scale: float, base: str = "", number: int | None = None,
@@ -226,7 +226,7 @@ class FlightRun:
             self._first = self._rows[-1][0].copy()
             self._start_point()
             if self._on_layout is not None:
-                self._on_layout()
+                self._on_layout(final=False)
         if math.isinf(self._flushed_s):
             self._flushed_s = float(t_s[0])
         if t_s[-1] - self._flushed_s >= FLUSH_EVERY_S:
@@ -240,7 +240,7 @@ class FlightRun:
         self._flush()
         self._plan(summary)
         if self._on_layout is not None and self._first is not None:
-            self._on_layout()
+            self._on_layout(final=True)
 
     @property
     def start_pose(self):

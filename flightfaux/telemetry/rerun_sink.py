@@ -318,13 +318,14 @@ class RerunSink(Sink):
         self._run.samples(t_s, rows)
         self._rec.watch()
 
-    def _layout(self) -> None:
+    def _layout(self, final: bool) -> None:
         """A single flight's layout again once its start is known (the followed view's eye starts
-        behind the aircraft) and at its end (the map fits the whole track)."""
+        behind the aircraft) and at its end (the map fits the whole track).  The end's becomes
+        the default only ("Reset blueprint"), so a viewer watching live keeps its own layout."""
         run = self._run
         self._rec.send_blueprint(blueprint_for(
             "flight", entities=run.entities(), start=run.start_pose, bounds=run.latlon_bounds(),
-            span_m=TacticalUAV().span_m * self.aircraft_scale))
+            span_m=TacticalUAV().span_m * self.aircraft_scale), make_active=not final)
 
     def event(self, t_s: float, text: str, level: str = "info") -> None:
         if level not in LEVELS:

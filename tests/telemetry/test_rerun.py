@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rerun as rr
+from rerun.chunk import RrdReader
 from rerun.error_utils import RerunWarning
 from scipy.spatial.transform import Rotation
 
@@ -267,3 +268,29 @@ def test_an_example_s_runs_make_one_recording(tmp_path, read_rrd):
     assert np.array_equal(ln_z[z != 0], np.log(np.abs(z[z != 0]))) and np.all(np.isnan(ln_z[z == 0]))
     assert len(rec.recordings) == 1
 
+
+
+def test_an_example_is_laid_out_like_the_thesis_s_figures(tmp_path, read_rrd):
+    """States in one column; inputs, z and ln|z| in the next; the Riccati norms the policy reported
+    in the last, one per norm, each step's value as it was reported."""
+    run = _continuous_run()
+    steps = run.steps
+    # what a policy reports each step (Policy.diagnostics): norms, and a failure count that is no norm
+    run.diagnostics = {"P_norm": np.linspace(2.0, 1.0, steps), "K_norm": np.linspace(5.0, 4.0, steps),
+                       "P_failures": np.zeros(steps)}
+    sink = RerunSink(str(tmp_path / "ex.rrd"))
+    trajectory_runs.send(SinkSet([sink]), {"FPRE": run}, recording="example 9.7")
+    sink.finish()
+    rec = read_rrd(tmp_path / "ex.rrd")
+    for name in ("P_norm", "K_norm"):
+        t, v = rec.scalars(f"/variants/FPRE/norm/{name}")
+        assert len(t) == steps and np.array_equal(v[:, 0], run.diagnostics[name])  # one a step, no final row
+    assert "/variants/FPRE/norm/P_failures" not in rec.temporal  # a count, not a norm
+    reader = RrdReader(tmp_path / "ex.rrd")
+
+    def named(component):
+        return {x[0] for bp in reader.blueprints() for c in reader.stream(store=bp)
+                for b in [c.to_record_batch()] if component in b.schema.names for x in b.column(component).to_pylist()}
+
+    assert {"states", "inputs", "norms"} <= named("ContainerBlueprint:display_name")
+    assert {"x: x1", "u: u", "z", "ln|z|", "||P||", "||K||"} <= named("ViewBlueprint:display_name")
