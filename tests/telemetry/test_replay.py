@@ -81,7 +81,9 @@ def test_replay_reproduces_the_live_stream(turn, ground_station, free_port, tmp_
     t, h = rec.scalars("/plots/altitude/actual")
     assert np.array_equal(h[:, 0], turn.col("h_m")) and len(t) == len(turn.t_s)
     events = [x for b in rec.temporal["/events"] for x in rec.flat(b, "TextLog:text")]
-    assert events == [e["text"] for e in EVENTS]
+    # the summary's events, in order, among those the recording adds from the telemetry (saturation
+    # episodes, Riccati failures)
+    assert [x for x in events if x in {e["text"] for e in EVENTS}] == [e["text"] for e in EVENTS]
 
 
 def test_extra_and_missing_optional_columns_and_no_summary(turn, tmp_path, read_rrd, free_port):
@@ -91,7 +93,7 @@ def test_extra_and_missing_optional_columns_and_no_summary(turn, tmp_path, read_
     assert n == len(turn.t_s)
     rec = read_rrd(tmp_path / "r.rrd")
     assert np.array_equal(rec.scalars("/plots/thrust")[1][:, 0], turn.col("thrust_n"))
-    assert "/plots/wind/north" not in rec.temporal and "/controller/P_in_norm" not in rec.temporal
+    assert "/plots/wind/north" not in rec.temporal and "/controller/P_norm/inner" not in rec.temporal
 
 
 def test_a_failing_sink_is_reported_and_the_other_carries_on(turn, tmp_path, ground_station, free_port, caplog):
