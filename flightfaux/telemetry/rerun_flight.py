@@ -49,9 +49,9 @@ AT_LIMIT = 1e-9         # relative: telemetry.csv keeps 12 digits, so a clipped 
 
 CMD_RGB, ACTUAL_RGB = (230, 120, 30), (30, 110, 220)
 XYZ_RGB = ((220, 60, 60), (60, 170, 60), (60, 90, 220))
-GREY_RGB, PURPLE_RGB = (120, 120, 120), (170, 60, 170)
+TEAL_RGB, PURPLE_RGB = (40, 170, 170), (170, 60, 170)
 PLAN_RGB = (235, 225, 120)  # the planned path: light, on the viewer's dark background and on map tiles
-PALETTE = (ACTUAL_RGB, CMD_RGB, *XYZ_RGB, GREY_RGB, PURPLE_RGB)  # one colour per run
+PALETTE = (ACTUAL_RGB, CMD_RGB, *XYZ_RGB, TEAL_RGB, PURPLE_RGB)  # one colour per run, none grey (the viewer's own)
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ SERIES = (
     Series("controller/P_norm/outer", "P_out_norm", 1.0, XYZ_RGB[2]),
     Series("controller/K_norm/inner", "K_in_norm", 1.0, XYZ_RGB[0]),
     Series("controller/K_norm/outer", "K_out_norm", 1.0, XYZ_RGB[2]),
-    Series("controller/riccati_failures", "riccati_failures", 1.0, GREY_RGB),
+    Series("controller/riccati_failures", "riccati_failures", 1.0, PURPLE_RGB),
 )
 SATURATION = "controller/saturation"
 
