@@ -354,7 +354,7 @@ class TelemetryEvents:
         self._saturation = saturation
         self._watch = [(c, index[c]) for c in ("riccati_failures", "path_captured", "waypoints_reached", "leg")
                        if c in index]
-        self._last: dict[str, float] = {}
+        self._last: dict[str, float] = {}  # each input's flag and each watched column at the last row
         self._since: dict[str, float] = {}  # input -> when its episode began
 
     def block(self, t: np.ndarray, rows: np.ndarray) -> list[tuple[float, str, object]]:
@@ -383,8 +383,13 @@ class TelemetryEvents:
                 which = f"leg {int(leg[j]) + 1}" if leg is not None else "the leg"
                 out.append((float(t[j]), f"{which}: path captured", rr.TextLogLevel.INFO))
         if "waypoints_reached" in columns:
+            # the row that reaches a point is already the next leg's: the leg reached is the row before's
+            before = None if leg is None else np.concatenate([[self._last.get("leg", 0.0)], leg[:-1]])
             for j, count in self._rises("waypoints_reached", columns["waypoints_reached"]):
-                out.append((float(t[j]), f"waypoint reached ({count:g} so far)", rr.TextLogLevel.INFO))
+                which = "" if before is None else f"leg {int(before[j]) + 1}: "
+                out.append((float(t[j]), f"{which}waypoint reached ({count:g} so far)", rr.TextLogLevel.INFO))
+        if leg is not None:
+            self._last["leg"] = float(leg[-1])
         return sorted(out, key=lambda e: e[0])
 
     def _rises(self, column: str, values: np.ndarray):

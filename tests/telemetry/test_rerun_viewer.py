@@ -210,3 +210,28 @@ def test_a_flight_without_lat_lon_has_no_map_but_its_3d_view(turn, tmp_path, rea
     rec = read_rrd(tmp_path / "nomap.rrd")
     assert not any(p.startswith("/map") for p in (*rec.temporal, *rec.static))
     assert "/world/plan" in rec.static and "/world/aircraft" in rec.temporal
+
+
+def test_a_mission_s_leg_events_and_course_come_from_its_columns(turn, tmp_path, read_rrd):
+    """Guidance columns as a mission's telemetry has them: leg 0 until t = 5 s (when its point is
+    reached, the row is already leg 1's), the path captured from 2 s and again from 8 s."""
+    t = turn.t_s
+    leg = (t >= 5.0).astype(float)
+    captured = (((t >= 2.0) & (t < 5.0)) | (t >= 8.0)).astype(float)
+    reached = (t >= 5.0).astype(float)
+    course, course_cmd = turn.col("psi_rad") + 0.01, turn.col("psi_cmd_rad")
+    columns = [*turn.meta["columns"], "leg", "path_captured", "waypoints_reached", "course_rad", "course_cmd_rad"]
+    rows = np.c_[turn.rows, leg, captured, reached, course, course_cmd]
+    sink = RerunSink(str(tmp_path / "legs.rrd"))
+    sink.open({**turn.meta, "columns": columns})
+    for i in range(0, len(t), 20):  # 1 s blocks: the episodes cross blocks
+        sink.samples(t[i:i + 20], rows[i:i + 20])
+    sink.close({})
+    sink.finish()
+    rec = read_rrd(tmp_path / "legs.rrd")
+    legs = [(e[0], e[1]) for e in _events(rec) if e[1].startswith("leg ")]
+    assert legs == [(pytest.approx(2.0), "leg 1: path captured"),
+                    (pytest.approx(5.0), "leg 1: waypoint reached (1 so far)"),
+                    (pytest.approx(8.0), "leg 2: path captured")]
+    _, got = rec.scalars("/plots/course/actual")
+    assert np.allclose(got[:, 0], np.degrees(course), rtol=4e-16, atol=0)  # one rounding of x * 180/pi
