@@ -166,9 +166,13 @@ def _mavlink(values, context):
 def _rerun(values, context):
     if values["rerun"] is None:
         return None
-    from flightfaux.telemetry.rerun_sink import RerunSink  # validates the target
+    from flightfaux.telemetry.rerun_sink import AIRCRAFT_SCALE, RerunSink  # validates the target
 
-    return RerunSink(values["rerun"])
+    scale = values["rerun_aircraft_scale"]
+    if scale is not None and context.command == "example":
+        raise ValueError("--rerun-aircraft-scale applies to flights (fly, replay): an example "
+                         "draws no aircraft")
+    return RerunSink(values["rerun"], AIRCRAFT_SCALE if scale is None else scale)
 
 
 def _figures(values, context):
@@ -201,6 +205,9 @@ register("rerun", _rerun,
          Option("--rerun", metavar="TARGET",
                 help="record {run} for Rerun: a .rrd path, 'spawn' (open the viewer) or a viewer "
                      "URL (rerun+http://HOST:PORT/proxy)"),
+         Option("--rerun-aircraft-scale", metavar="S",
+                help="with --rerun, draw a flight's aircraft S times its size so that it shows at "
+                     "the scale of the track (default 20: an 86 m span on a 400 m turn)"),
          commands=("fly", "replay", "example"))
 register("figures", _figures,
          Option("--no-figures", action="store_true", default=False,

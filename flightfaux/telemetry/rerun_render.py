@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import glob
 import os
+import tempfile
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -49,12 +50,20 @@ def headless_viewer(port: int = PORT):
 
     from flightfaux.telemetry.rerun_sink import viewer_executable
 
-    os.environ["VK_ICD_FILENAMES"] = software_driver()  # the viewer inherits the environment
-    os.environ.setdefault("RUST_LOG", "error")  # its start-up chatter (rasterizer warnings) is expected here
     viewer = viewer_executable()
     if viewer is None:
         raise NoDriver("no Rerun viewer found: pip install rerun-sdk")
-    client = ViewerClient.spawn(headless=True, port=port, executable_path=viewer)
+    before = dict(os.environ)
+    # The viewer inherits the environment: the driver, and errors only (a software rasterizer's
+    # warnings are expected here).
+    os.environ.update(VK_ICD_FILENAMES=software_driver(), RUST_LOG="error")
+    if not os.environ.get("XDG_RUNTIME_DIR"):  # where a display server would put its sockets
+        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="flightfaux-viewer-")
+    try:
+        client = ViewerClient.spawn(headless=True, port=port, executable_path=viewer)
+    finally:
+        os.environ.clear()
+        os.environ.update(before)
     try:
         yield client
     finally:

@@ -278,7 +278,7 @@ class RerunSink(Sink):
         except (TypeError, ValueError):
             self.aircraft_scale = float("nan")
         if not self.aircraft_scale > 0 or self.aircraft_scale == float("inf"):
-            raise ValueError(f"aircraft scale {aircraft_scale!r}: give a number > 0 "
+            raise ValueError(f"--rerun-aircraft-scale {aircraft_scale!r}: give a number > 0 "
                              f"(default {AIRCRAFT_SCALE:g}: the model is visible on a 400 m turn)")
         self._rec: _Recording | None = None
         self._run: FlightRun | ExampleRun | None = None

@@ -142,3 +142,14 @@ def test_a_registered_kind_is_a_flag_and_sees_the_flight(keep_kind, tmp_path, ca
     np.testing.assert_allclose(rows, sink.rows, rtol=1e-11, atol=0)  # the CSV keeps 12 digits
     assert sink.summary["completed"] is True
     assert len(list(out.glob("*.png"))) == 8  # figures are on by default
+
+
+def test_the_aircraft_scale_reaches_a_flights_recording_and_is_refused_for_an_example(tmp_path):
+    target = str(tmp_path / "r.rrd")
+    sinks = registry.build("fly", parsed("fly", "x", "--rerun", target, "--rerun-aircraft-scale", "5"))
+    assert sinks["rerun"].aircraft_scale == 5.0
+    assert registry.build("replay", parsed("replay", "run", "--rerun", target))["rerun"].aircraft_scale == 20.0
+    with pytest.raises(ValueError, match="applies to flights"):
+        registry.build("example", parsed("example", "2.2", "--rerun", target, "--rerun-aircraft-scale", "5"))
+    with pytest.raises(ValueError, match="--rerun-aircraft-scale 'big'"):
+        registry.build("fly", parsed("fly", "x", "--rerun", target, "--rerun-aircraft-scale", "big"))

@@ -123,7 +123,7 @@ def test_bad_input_is_one_line_and_exit_2(case, runs, tmp_path):
         "no such folder": ((folders[0], tmp_path / "gone"), "no such folder"),
         "bad target": ((*folders, "--rerun", "x.csv"), "bad Rerun target"),
         "empty run": ((folders[0], empty), "no rows"),
-        "bad scale": ((*folders, "--rerun", tmp_path / "c.rrd", "--rerun-aircraft-scale", "0"), "aircraft scale"),
+        "bad scale": ((*folders, "--rerun", tmp_path / "c.rrd", "--rerun-aircraft-scale", "0"), "rerun-aircraft-scale"),
         "out is a file": ((*folders, "--out", folders[0] / "telemetry.csv"), "cannot write to"),
     }[case]
     r = _cli(*args, "--out", tmp_path / "out") if case != "out is a file" else _cli(*args)

@@ -63,7 +63,7 @@ def test_the_scale_is_an_option_of_the_sink(turn, tmp_path, read_rrd):
     rec = read_rrd(tmp_path / "x5.rrd")
     assert _static(rec, "/world/aircraft/model", "Transform3D:scale") == [[[5.0] * 3]]
     for bad in (0, -1, float("nan"), float("inf"), "big"):
-        with pytest.raises(ValueError, match="aircraft scale"):
+        with pytest.raises(ValueError, match="rerun-aircraft-scale"):
             RerunSink(str(tmp_path / "y.rrd"), aircraft_scale=bad)
 
 
