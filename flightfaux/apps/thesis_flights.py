@@ -17,11 +17,14 @@ inner loop's roll and yaw poles (-1 to -10 rad/s), and the cascade has an eigenv
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
+import scipy.linalg
 
 from flightfaux import riccati, scenarios
 from flightfaux.apps import claims
@@ -89,40 +92,146 @@ def _observation(x: np.ndarray, reference: np.ndarray, k: int) -> Observation:
     return Observation(k, 0.0, y, y, reference, None, None)
 
 
-def cascade_eigenvalues(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV()):
-    """Eigenvalues of the dual loop closed about the trim of straight and level flight, the
-    laws' gains frozen there (the LQR law of :func:`dual_loop.autopilot`, whose gains are
-    solved at its first step), on the equations of motion (7.1)-(7.10): the Jacobian by
-    central differences."""
+class TrimPoint(NamedTuple):
+    """Straight and level flight at 40 m/s, 1000 m: where the dual loop is linearised."""
+
+    params: TacticalUAV
+    rho_kgpm3: float
+    x0: np.ndarray         # [u v w p q r phi theta psi h]
+    reference: np.ndarray  # the autopilot's reference there (dual_loop.REFERENCE_NAMES)
+
+
+def trim_point(params: TacticalUAV = TacticalUAV()) -> TrimPoint:
     rho = isa_density_kgpm3(TRIM_ALTITUDE_M)
     trim = level_turn_trim(params, TRIM_AIRSPEED_MPS, 0.0, rho)
     reference = dual_loop.reference_table(params, rho, [0.0], [0.0], [TRIM_ALTITUDE_M],
                                           TRIM_AIRSPEED_MPS)[0]
     x0 = np.concatenate([trim.x_in, [0.0, trim.theta_rad, 0.0, TRIM_ALTITUDE_M]])
-    policy = dual_loop.autopilot("lqr", params, rho, 1e-3, weights=weights, compiled=False)
-    policy(_observation(x0, reference, 0))  # step 0 solves the gains at the trim
+    return TrimPoint(params, rho, x0, reference)
 
-    def closed_loop(x):
-        return eom.rhs(params, x, policy(_observation(x, reference, 1)), rho)
 
-    # Central differences with steps of 1e-6 relative: truncation ~1e-12 and rounding ~1e-10
-    # against eigenvalues from 1e-2 to 1e3 rad/s.
-    J = np.empty((10, 10))
-    for i in range(10):
-        h = 1e-6 * max(1.0, abs(x0[i]))
-        e = np.zeros(10)
-        e[i] = h
-        J[:, i] = (closed_loop(x0 + e) - closed_loop(x0 - e)) / (2.0 * h)
-    return np.linalg.eigvals(J)
+def jacobian(f, x0: np.ndarray) -> np.ndarray:
+    """df/dx at x0 by central differences with steps of 1e-6 relative: truncation ~1e-12 and
+    rounding ~1e-10 against eigenvalues from 1e-2 to 1e3 rad/s."""
+    columns = []
+    for i in range(x0.size):
+        e = np.zeros(x0.size)
+        e[i] = 1e-6 * max(1.0, abs(x0[i]))
+        columns.append((f(x0 + e) - f(x0 - e)) / (2.0 * e[i]))
+    return np.column_stack(columns)
+
+
+def zero_order_hold(A: np.ndarray, B: np.ndarray, dt_s: float):
+    """Ad = e^(A dt), Bd = int_0^dt e^(A s) ds B: x sampled every dt_s under an input held
+    over the step (the exponential of the augmented matrix [[A, B], [0, 0]] dt)."""
+    n = A.shape[0]
+    M = np.zeros((n + B.shape[1],) * 2)
+    M[:n, :n], M[:n, n:] = A, B
+    E = scipy.linalg.expm(M * dt_s)
+    return E[:n, :n], E[:n, n:]
+
+
+def loop_gains(A, B, D1, R1, R2, dt_s: float | None = None):
+    """K, Kr, Kd of a tracking loop with H = I on its model (A, B, D1) frozen at one point.
+
+    ``dt_s`` None: the continuous law (5.59)-(5.61) on the CARE (2.10), as the
+    autopilot's loops compute them.  Otherwise the discrete law on the model held over
+    dt_s (:func:`zero_order_hold`), x+ = Ad x + Bd u + Dd d, with the sampled cost's
+    weights R1 dt, R2 dt (the gains are the same for R1, R2: the DARE is homogeneous):
+    K = -G Bd^T P Ad with G = (R2 + Bd^T P Bd)^-1 and P of the DARE (5.23)-(5.24), and
+    u = K x + G Bd^T (g - P Dd d), where g is the steady state of the discrete
+    g-recursion g = Acl^T (g - P Dd d) + W r, Acl = Ad + Bd K: so
+    Kr = G Bd^T (I - Acl^T)^-1 W and Kd = -G Bd^T (I - Acl^T)^-1 P Dd.  As dt -> 0 they
+    tend to the continuous Kr, Kd of (5.60)-(5.61).
+    """
+    R1, R2 = np.diag(R1), np.diag(R2)
+    n = A.shape[0]
+    if dt_s is None:
+        P = riccati.care(A, B, R1, R2)
+        K = riccati.continuous_gain(P, B, R2)
+        M = np.linalg.inv((A + B @ K).T)  # (A^T - P S)^-1
+        return K, -np.linalg.solve(R2, B.T @ M @ R1), np.linalg.solve(R2, B.T @ M @ P @ D1)
+    Ad, BDd = zero_order_hold(A, np.hstack([B, D1]), dt_s)
+    Bd, Dd = BDd[:, :B.shape[1]], BDd[:, B.shape[1]:]
+    P = riccati.dare(Ad, Bd, R1 * dt_s, R2 * dt_s)
+    K = riccati.discrete_gain(P, Ad, Bd, R2 * dt_s)
+    GBt = np.linalg.solve(R2 * dt_s + Bd.T @ P @ Bd, Bd.T)
+    N = np.linalg.inv(np.eye(n) - (Ad + Bd @ K).T)
+    return K, GBt @ N @ (R1 * dt_s), -GBt @ N @ P @ Dd
+def _times(gains, x, r, d) -> np.ndarray:
+    K, Kr, Kd = gains
+    return K @ x + Kr @ r + Kd @ d
+
+
+def flightfaux_loop(weights: dual_loop.Weights, point: TrimPoint, dt_s: float | None = None):
+    """u(x) of the dual loop as flown (:mod:`dual_loop`'s models and link), each loop's gains
+    (:func:`loop_gains`) frozen at the trim ``point``: the LQR law of :func:`dual_loop.autopilot`."""
+    params, rho, x0, ref = point
+    link = dual_loop.link_state(params)
+    x_out, _, _, w_out = dual_loop.outer_inputs(link, _observation(x0, ref, 0).x, ref)
+    outer = loop_gains(*dual_loop.outer_matrices(x_out.copy(), w_out.copy(), np.zeros(0)),
+                       weights.R1_out, weights.R2_out, dt_s)
+    inner = loop_gains(*dual_loop.inner_matrices(x0[:6], np.zeros(0),
+                                                 sdc.sdc_constants(params, rho)),
+                       weights.R1_in, weights.R2_in, dt_s)
+
+    def law(x):
+        y = _observation(x, ref, 1).x
+        du_out = _times(outer, *dual_loop.outer_inputs(link, y, ref)[:3])
+        du_in = _times(inner, *dual_loop.inner_inputs(link, y, ref, du_out)[:3])
+        return dual_loop.output(link, y, ref, du_in).copy()
+    return law
+
+
+def thesis_loop(weights: dual_loop.Weights, point: TrimPoint, dt_s: float | None = None, *,
+                R2_out_u: float = dual_loop.THESIS_R2_OUT_U):
+    """u(x) of the thesis's own dual loop (7.26)-(7.45), gains frozen at the trim ``point``:
+    the outer loop's inputs are [u v w p q r] (u weighted ``R2_out_u``), A_out = 0, d_out =
+    0, and its input is the inner loop's whole reference; the inner loop has D1 = I6 and d =
+    the gravity terms (7.25); no trim feed-forward."""
+    params, rho, x0, ref = point
+    outer = loop_gains(np.zeros((4, 4)), sdc.outer_B(x0[6], x0[7]), np.zeros((4, 1)),
+                       weights.R1_out, (R2_out_u, *weights.R2_out), dt_s)
+    A_in, B_in = sdc.inner_sdc(sdc.sdc_constants(params, rho), x0[:6])
+    inner = loop_gains(A_in, B_in, np.eye(6), weights.R1_in, weights.R2_in, dt_s)
+
+    def law(x):
+        d = np.zeros(6)
+        eom.gravity_body_into(d, params.g_mps2, x[6], x[7])
+        return _times(inner, x[:6], _times(outer, x[6:], ref[:4], np.zeros(1)), d)
+    return law
+
+
+LOOPS = {"flightfaux": flightfaux_loop, "thesis": thesis_loop}
+
+
+def cascade_eigenvalues(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV(), *,
+                        dt_s: float | None = None, loop: str = "flightfaux", **options):
+    """Eigenvalues of the dual loop ``loop`` (:data:`LOOPS`) closed about the trim of straight
+    and level flight, the gains frozen there, on the equations of motion (7.1)-(7.10).
+
+    ``dt_s`` None: the continuous loop, the Jacobian of xdot = f(x, u(x)).  Otherwise the
+    sampled loop: the plant's linearisation held over dt_s (:func:`zero_order_hold`),
+    x+ = Phi x + Gamma u, under the discrete gains of :func:`loop_gains`; the eigenvalues of
+    Phi + Gamma du/dx, stable inside the unit circle.
+    """
+    point = trim_point(params)
+    law = LOOPS[loop](weights, point, dt_s, **options)
+    x0, u0 = point.x0, law(point.x0)
+    J_x = jacobian(lambda x: eom.rhs(params, x, u0, point.rho_kgpm3), x0)
+    J_u = jacobian(lambda u: eom.rhs(params, x0, u, point.rho_kgpm3), u0)
+    C_x = jacobian(law, x0)
+    if dt_s is None:
+        return np.linalg.eigvals(J_x + J_u @ C_x)
+    Phi, Gamma = zero_order_hold(J_x, J_u, dt_s)
+    return np.linalg.eigvals(Phi + Gamma @ C_x)
 
 
 def loop_poles(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV()) -> dict:
     """Each loop's own closed-loop poles at that trim, A - B K with K of the CARE (2.10)."""
-    rho = isa_density_kgpm3(TRIM_ALTITUDE_M)
-    trim = level_turn_trim(params, TRIM_AIRSPEED_MPS, 0.0, rho)
-    A_in, B_in = sdc.inner_sdc(sdc.sdc_constants(params, rho), trim.x_in)
-    A_out, B_out, _ = dual_loop.outer_matrices(np.array([0.0, trim.theta_rad, 0.0, 1000.0]),
-                                               trim.x_in[:1], np.zeros(0))
+    params, rho, x0, _ = trim_point(params)
+    A_in, B_in = sdc.inner_sdc(sdc.sdc_constants(params, rho), x0[:6])
+    A_out, B_out, _ = dual_loop.outer_matrices(x0[6:], x0[:1], np.zeros(0))
     out = {}
     for name, A, B, R1, R2 in (("inner", A_in, B_in, weights.R1_in, weights.R2_in),
                                ("outer", A_out, B_out, weights.R1_out, weights.R2_out)):
@@ -131,12 +240,50 @@ def loop_poles(weights: dual_loop.Weights, params: TacticalUAV = TacticalUAV()) 
     return out
 
 
+#: The control steps at which the discrete design is measured (120 Hz to 6 kHz).
+SAMPLED_HZ = (120.0, 240.0, 500.0, 1000.0, 6000.0)
+
+
+def spectral_radii(weights: dual_loop.Weights, loop: str = "flightfaux") -> dict:
+    """{"control Hz": the sampled dual loop's spectral radius at trim} over :data:`SAMPLED_HZ`."""
+    return {f"{hz:g}": float(np.abs(cascade_eigenvalues(weights, dt_s=1.0 / hz, loop=loop)).max())
+            for hz in SAMPLED_HZ}
+
+
+_PRINTED = dual_loop.THESIS_WEIGHTS
+#: Readings of (7.46)-(7.49) tried for a dual loop stable at trim: what each takes the printed
+#: weights to mean, its weights, and (7.49)'s weight on u for the thesis's own outer loop.
+READINGS = {
+    "as printed": ("(7.46)-(7.49) as printed", _PRINTED, dual_loop.THESIS_R2_OUT_U),
+    "rates 1.5e3": ("R2,out's block on p q r is 1.5e3 I3, not 1.5e-3 I3 (an exponent's sign)",
+                    dataclasses.replace(_PRINTED, R2_out=(1e2, 2e3, 1.5e3, 1.5e3, 1.5e3)),
+                    dual_loop.THESIS_R2_OUT_U),
+    "inputs [p q r u v w]": ("R2,out's entries in the order [p q r u v w]: 1.5e-3 on u v w, "
+                             "1e2, 1e2, 2e3 on p q r",
+                             dataclasses.replace(_PRINTED, R2_out=(1.5e-3, 1.5e-3, 1e2, 1e2, 2e3)),
+                             1.5e-3),
+    "inverses": ("every entry the inverse of the printed one (a weight read as an allowed "
+                 "error squared)",
+                 dual_loop.Weights(*(tuple(1.0 / v for v in getattr(_PRINTED, f.name))
+                                     for f in dataclasses.fields(_PRINTED))),
+                 1.0 / dual_loop.THESIS_R2_OUT_U),
+}
+
+
+def readings() -> dict:
+    """{reading: the continuous dual loop's largest eigenvalue real part at trim (rad/s), with
+    flightfaux's loop and with the thesis's own}."""
+    return {name: {"flightfaux": float(cascade_eigenvalues(w).real.max()),
+                   "thesis": float(cascade_eigenvalues(w, loop="thesis", R2_out_u=u).real.max())}
+            for name, (_, w, u) in READINGS.items()}
+
+
 @claims.source("7")
 def run(out_dir) -> dict:
     """The four thesis flights with each weight set, and the dual loop's poles at trim."""
     out_dir = Path(out_dir)
     summary = {"title": "Chapter 7: dual-loop SDRE/FPRE autopilot, thesis weights",
-               "flights": {}, "poles": {}}
+               "flights": {}, "poles": {}, "sampled": {}}
     for w in WEIGHTS:
         ws = dual_loop.WEIGHT_SETS[w]
         cascade = cascade_eigenvalues(ws)
@@ -147,8 +294,11 @@ def run(out_dir) -> dict:
             "inner_slowest": float(np.abs(poles["inner"]).min()),
             "outer_fastest": float(np.abs(poles["outer"]).max()),
             "outer_slowest": float(np.abs(poles["outer"]).min())}
+        summary["sampled"][w] = spectral_radii(ws)
         summary["flights"][w] = {f"{case}-{law}": flight(case, law, w, out_dir / f"{w}-{case}-{law}")
                                  for case in CASES for law in LAWS}
+    summary["sampled"]["thesis-own-loop"] = spectral_radii(dual_loop.THESIS_WEIGHTS, "thesis")
+    summary["readings"] = readings()
     (out_dir / "thesis_flights.json").write_text(json.dumps(summary, indent=1))
     return summary
 
@@ -235,6 +385,25 @@ def _poles(summary):
 
 claims.claim("7.w", "7", "(7.46)-(7.49)", "these weights make the dual loop fly the turn",
              _poles, verdict="differs", test=UNSTABLE, why=WHY)
+
+
+def _sampled(summary):
+    def radii(key):
+        return ", ".join(f"{hz} Hz {rho:.4f}" for hz, rho in summary["sampled"][key].items())
+    return (f"spectral radius of the sampled dual loop at trim, thesis weights: {radii('thesis')}; "
+            f"with the thesis's own outer loop: {radii('thesis-own-loop')}; flightfaux weights: "
+            f"{radii('flightfaux')}")
+
+
+claims.claim("7.wd", "7", "(7.46)-(7.49)", "these weights make the dual loop fly the turn (in a "
+             "discrete-time design with the same weights)", _sampled, verdict="differs",
+             test="tests/autopilot/test_thesis_weights_discrete.py::"
+                  "test_the_discrete_design_with_the_thesis_weights_is_unstable_at_every_rate",
+             why="each loop's discrete tracking law (the DARE on its zero-order-hold model, the "
+                 "discrete Kr, Kd) on the sampled aircraft has a spectral radius of 1.33 at 120 Hz "
+                 "falling to 1.046 at 6 kHz, exp(308 rad/s dt) as dt -> 0: the continuous "
+                 "cascade's unstable root, not the sampling (docs/decisions.md, 'The thesis's "
+                 "weights')")
 
 
 def _sentence(case: str, law: str):

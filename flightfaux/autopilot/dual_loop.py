@@ -89,6 +89,9 @@ class Weights:
 # (docs/decisions.md, "The thesis's weights").
 THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2, 1e4, 1e-3),
                          R1_out=(3e4, 2e4, 1e4, 1e4), R2_out=(1e2, 2e3, 1.5e-3, 1.5e-3, 1.5e-3))
+#: (7.49)'s weight on u, which the thesis's own outer loop has among its inputs
+#: (apps/thesis_flights.py: thesis_loop).
+THESIS_R2_OUT_U = 1e2
 #: The weight sets a scenario names ([controller] weights).
 WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_WEIGHTS}
 #: The thrust limit each set flies with: the thesis's Figs. 7.11 and 7.19 saturate thrust
