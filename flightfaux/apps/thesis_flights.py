@@ -1,18 +1,20 @@
 """Chapter 7's flights with the thesis's own weights, and the claims of Sections 7.4-7.5.
 
 The source "7" flies the thesis's two cases (coordinated-turn: uniform air;
-coordinated-turn-turbulent: light turbulence) with both laws (SDRE, FPRE) and the weights
-(7.46)-(7.49), at the weight set's control rate, and the same four with flightfaux's
-weights for comparison.  Each flight is reduced to the quantities of its figures (the
-ranges of h, the track, the Euler angles, alpha, beta, u v w, p q r, the surfaces and
-thrust over the whole flight) and its saturation per input.
+coordinated-turn-turbulent: light turbulence) with both laws (SDRE, FPRE) and the weight set
+"thesis" ((7.46)-(7.49) with R2,out's rate block read as 1.5e3 I3, :data:`READINGS`), at the
+weight set's control rate, and the same four with flightfaux's weights for comparison.  Each
+flight is reduced to the quantities of its figures (the ranges of h, the track, the Euler
+angles, alpha, beta, u v w, p q r, the surfaces and thrust over the whole flight) and its
+saturation per input.
 
-It also linearises the dual loop, as flown (the laws' gains frozen at the trim of straight
-and level flight at 40 m/s, 1000 m), about that trim: :func:`cascade_eigenvalues`.  With
-the thesis's weights the outer loop's poles (-2.6e3 to -4.5e3 rad/s) lie far beyond the
-inner loop's roll and yaw poles (-1 to -10 rad/s), and the cascade has an eigenvalue near
-+308 rad/s: unstable before any sampling or limit, so no control rate flies it
-(docs/decisions.md, "The thesis's weights").
+It also linearises the dual loop (the laws' gains frozen at the trim of straight and level
+flight at 40 m/s, 1000 m) about that trim, continuous or sampled with each loop's discrete
+gains: :func:`cascade_eigenvalues`.  With the weights as printed the outer loop's poles
+(-2.6e3 to -4.5e3 rad/s) lie far beyond the inner loop's roll and sideslip poles (-1 to
+-190 rad/s), and the cascade has an eigenvalue near +308 rad/s: unstable before any sampling or
+limit, so no control rate flies it, and a discrete design with the same weights is unstable
+at every rate too (docs/decisions.md, "The thesis's weights").
 """
 
 from __future__ import annotations
@@ -165,7 +167,8 @@ def _times(gains, x, r, d) -> np.ndarray:
 
 def flightfaux_loop(weights: dual_loop.Weights, point: TrimPoint, dt_s: float | None = None):
     """u(x) of the dual loop as flown (:mod:`dual_loop`'s models and link), each loop's gains
-    (:func:`loop_gains`) frozen at the trim ``point``: the LQR law of :func:`dual_loop.autopilot`."""
+    (:func:`loop_gains`) frozen at the trim ``point``: the LQR law of
+    :func:`dual_loop.autopilot`."""
     params, rho, x0, ref = point
     link = dual_loop.link_state(params)
     x_out, _, _, w_out = dual_loop.outer_inputs(link, _observation(x0, ref, 0).x, ref)
@@ -253,11 +256,11 @@ def spectral_radii(weights: dual_loop.Weights, loop: str = "flightfaux") -> dict
 _PRINTED = dual_loop.THESIS_WEIGHTS
 #: Readings of (7.46)-(7.49) tried for a dual loop stable at trim: what each takes the printed
 #: weights to mean, its weights, and (7.49)'s weight on u for the thesis's own outer loop.
+#: "rates 1.5e3" is what weights = "thesis" flies (dual_loop.THESIS_READING_WEIGHTS).
 READINGS = {
     "as printed": ("(7.46)-(7.49) as printed", _PRINTED, dual_loop.THESIS_R2_OUT_U),
     "rates 1.5e3": ("R2,out's block on p q r is 1.5e3 I3, not 1.5e-3 I3 (an exponent's sign)",
-                    dataclasses.replace(_PRINTED, R2_out=(1e2, 2e3, 1.5e3, 1.5e3, 1.5e3)),
-                    dual_loop.THESIS_R2_OUT_U),
+                    dual_loop.THESIS_READING_WEIGHTS, dual_loop.THESIS_R2_OUT_U),
     "inputs [p q r u v w]": ("R2,out's entries in the order [p q r u v w]: 1.5e-3 on u v w, "
                              "1e2, 1e2, 2e3 on p q r",
                              dataclasses.replace(_PRINTED, R2_out=(1.5e-3, 1.5e-3, 1e2, 1e2, 2e3)),
@@ -278,14 +281,18 @@ def readings() -> dict:
             for name, (_, w, u) in READINGS.items()}
 
 
+#: The weight sets analysed at trim: those a scenario names and (7.46)-(7.49) as printed.
+ANALYSED = {**dual_loop.WEIGHT_SETS, "printed": dual_loop.THESIS_WEIGHTS}
+
+
 @claims.source("7")
 def run(out_dir) -> dict:
-    """The four thesis flights with each weight set, and the dual loop's poles at trim."""
+    """The four thesis flights with each weight set; the dual loop's poles and the sampled
+    loop's spectral radii at trim with those sets and the printed one; the readings."""
     out_dir = Path(out_dir)
     summary = {"title": "Chapter 7: dual-loop SDRE/FPRE autopilot, thesis weights",
                "flights": {}, "poles": {}, "sampled": {}}
-    for w in WEIGHTS:
-        ws = dual_loop.WEIGHT_SETS[w]
+    for w, ws in ANALYSED.items():
         cascade = cascade_eigenvalues(ws)
         poles = loop_poles(ws)
         summary["poles"][w] = {
@@ -295,9 +302,10 @@ def run(out_dir) -> dict:
             "outer_fastest": float(np.abs(poles["outer"]).max()),
             "outer_slowest": float(np.abs(poles["outer"]).min())}
         summary["sampled"][w] = spectral_radii(ws)
+    summary["sampled"]["printed-own-loop"] = spectral_radii(ANALYSED["printed"], "thesis")
+    for w in WEIGHTS:
         summary["flights"][w] = {f"{case}-{law}": flight(case, law, w, out_dir / f"{w}-{case}-{law}")
                                  for case in CASES for law in LAWS}
-    summary["sampled"]["thesis-own-loop"] = spectral_radii(dual_loop.THESIS_WEIGHTS, "thesis")
     summary["readings"] = readings()
     (out_dir / "thesis_flights.json").write_text(json.dumps(summary, indent=1))
     return summary
@@ -307,10 +315,17 @@ def run(out_dir) -> dict:
 
 TEST = "tests/autopilot/test_thesis_weights.py"
 UNSTABLE = (f"{TEST}::test_the_thesis_weights_make_the_dual_loop_unstable_at_trim")
-WHY = ("the thesis's weights (7.46)-(7.49) make the dual loop unstable at trim: outer poles "
-       "to -4.5e3 rad/s over inner roll/yaw poles of -1 to -10 rad/s give the linearised "
-       "cascade an eigenvalue near +308 rad/s, so it departs at every control rate tried "
-       "(120 Hz-20 kHz; docs/decisions.md, 'The thesis's weights')")
+READING_TEST = "tests/autopilot/test_thesis_weights_reading.py"
+PRINTED_WHY = ("(7.46)-(7.49) as printed make the dual loop unstable at trim: outer poles to "
+               "-4.5e3 rad/s over inner roll and sideslip poles of -1 to -190 rad/s give the "
+               "linearised cascade an eigenvalue near +308 rad/s, so it departs at every control "
+               "rate tried (120 Hz-20 kHz), and a discrete design is unstable too")
+READ = "flown with R2,out's rate block read as 1.5e3 I3 (weights = 'thesis'),"
+
+
+def _flies(case: str, law: str) -> str:
+    return (f"{READING_TEST}::test_the_reading_flies_the_turns_with_the_rudder_at_its_limits"
+            f"[{case}-{law}]")
 
 
 def _range(f: dict, name: str, fmt: str = ".1f") -> str:
@@ -329,7 +344,7 @@ def _both(quantities):
     def finds(case_law: str):
         def text(summary):
             th, ff = (summary["flights"][w][case_law] for w in ("thesis", "flightfaux"))
-            return (f"thesis weights at {th['control_hz']:g} Hz: {_ending(th)}; "
+            return (f"thesis weights (1.5e3 on p q r) at {th['control_hz']:g} Hz: {_ending(th)}; "
                     + ", ".join(f"{n} {_range(th, n)}" for n in quantities)
                     + f". flightfaux weights: {_ending(ff)}; "
                     + ", ".join(f"{n} {_range(ff, n)}" for n in quantities))
@@ -337,17 +352,27 @@ def _both(quantities):
     return finds
 
 
-FIGURES = (  # (first figure number for SDRE uniform, what the figure's axes show, quantities)
+FIGURES = (  # (first figure number for SDRE uniform, what the figure's axes show, quantities,
+    #          where the flights with weights = "thesis" leave those axes)
     (3, "h held at 1000 m on a 990-1010 m axis; the XY track a circle within X -100 to 200 m, "
-        "Y -100 to 500 m", ("h_m", "north_m", "east_m")),
+        "Y -100 to 500 m", ("h_m", "north_m", "east_m"),
+     "h stays within 1.2 m of 1000 m, but the track spans north 0 to 617-696 m and east -52 to "
+     "441 m: the turn is entered after 10 s of straight flight north, and the thesis's X axis "
+     "is narrower than a 200 m turn's 400 m diameter"),
     (4, "phi 0-40 deg, theta 0-5 deg, psi growing to 1000-2000 deg; alpha 0-5 deg, beta "
-        "within +-5 deg", ("phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg")),
+        "within +-5 deg", ("phi_deg", "theta_deg", "psi_deg", "alpha_deg", "beta_deg"),
+     "the bank reaches 42-45 deg in still air and 53-54 deg in turbulence, SDRE's alpha 6.9 deg "
+     "in still air; beta stays within +-5 deg"),
     (5, "u 20-50 m/s, v within +-5, w 0-5 (+-10 in turbulence) m/s; p 0-40 (FPRE 0-20) "
         "deg/s, q and r 0-10 deg/s", ("u_mps", "v_mps", "w_mps", "p_degps", "q_degps",
-                                       "r_degps")),
+                                       "r_degps"),
+     "p reaches 47 deg/s (SDRE) and 21 deg/s (FPRE) in still air, 66-72 deg/s in turbulence, "
+     "and q or r 11-37 deg/s; u v w stay within the axes"),
     (6, "surfaces within +-10 deg but the rudder (SDRE +-50 deg, FPRE +-5 deg); thrust 0-150 "
         "N, reaching its limit in turbulence", ("aileron_deg", "elevator_deg", "rudder_deg",
-                                                "thrust_n")),
+                                                "thrust_n"),
+     "the rudder is at its +-25 deg limits on 18-49 % of the steps and SDRE's aileron reaches "
+     "21 deg in still air, both laws' 25 deg in turbulence; thrust reaches 150 N"),
 )
 # The figure numbers of each case and law: SDRE 7.3-7.6 (uniform), 7.8-7.11 (turbulent);
 # FPRE 7.12-7.15, 7.16-7.19.
@@ -355,11 +380,12 @@ FIRST = {("uniform", "sdre"): 3, ("turbulent", "sdre"): 8, ("uniform", "fpre"): 
          ("turbulent", "fpre"): 16}
 
 for (case, law), first in FIRST.items():
-    for offset, (base, said, names) in enumerate(FIGURES):
+    for offset, (base, said, names, leaves) in enumerate(FIGURES):
         number = first + offset
         claims.claim(f"7.{number}", "7", f"Fig. 7.{number}",
                      f"{law.upper()}, {case} air: {said}", _both(names)(f"{case}-{law}"),
-                     verdict="differs", test=UNSTABLE, why=WHY)
+                     verdict="differs", test=_flies(case, law), why=f"{PRINTED_WHY}; {READ} "
+                     f"{leaves} (docs/decisions.md, 'The thesis's weights')")
 
 
 def _wind(summary):
@@ -380,18 +406,23 @@ def _poles(summary):
     return "; ".join(
         f"{w}: inner poles {-p[w]['inner_fastest']:.4g} to {-p[w]['inner_slowest']:.3g}, outer "
         f"{-p[w]['outer_fastest']:.4g} to {-p[w]['outer_slowest']:.3g} rad/s, the cascade's "
-        f"largest real part {p[w]['cascade_max_real']:+.3g} rad/s" for w in ("thesis", "flightfaux"))
+        f"largest real part {p[w]['cascade_max_real']:+.3g} rad/s"
+        for w in ("printed", "thesis", "flightfaux"))
 
 
 claims.claim("7.w", "7", "(7.46)-(7.49)", "these weights make the dual loop fly the turn",
-             _poles, verdict="differs", test=UNSTABLE, why=WHY)
+             _poles, verdict="differs", test=UNSTABLE,
+             why=PRINTED_WHY + "; with R2,out's rate block read as 1.5e3 I3 the outer poles are "
+                               "-2.6 to -10 rad/s and the cascade is stable (-0.087 rad/s): "
+                               "that reading is what weights = 'thesis' flies")
 
 
 def _sampled(summary):
     def radii(key):
         return ", ".join(f"{hz} Hz {rho:.4f}" for hz, rho in summary["sampled"][key].items())
-    return (f"spectral radius of the sampled dual loop at trim, thesis weights: {radii('thesis')}; "
-            f"with the thesis's own outer loop: {radii('thesis-own-loop')}; flightfaux weights: "
+    return (f"spectral radius of the sampled dual loop at trim, thesis weights as printed: "
+            f"{radii('printed')}; with the thesis's own outer loop: {radii('printed-own-loop')}; "
+            f"read with 1.5e3 on p q r: {radii('thesis')}; flightfaux weights: "
             f"{radii('flightfaux')}")
 
 
@@ -403,18 +434,27 @@ claims.claim("7.wd", "7", "(7.46)-(7.49)", "these weights make the dual loop fly
                  "discrete Kr, Kd) on the sampled aircraft has a spectral radius of 1.33 at 120 Hz "
                  "falling to 1.046 at 6 kHz, exp(308 rad/s dt) as dt -> 0: the continuous "
                  "cascade's unstable root, not the sampling (docs/decisions.md, 'The thesis's "
-                 "weights')")
+                 "weights'); read with 1.5e3 on p q r it is stable at every rate, 0.99923 at "
+                 "120 Hz")
+
+
+def _numbers(f: dict) -> str:
+    """A flight's ending and the numbers the sentences of Sections 7.4-7.5 are about."""
+    if not f["completed"]:
+        return _ending(f)
+    sat = f["saturation_percent"]
+    return (f"{_ending(f)}, max |h - h_cmd| {f['altitude_error_max_m']:.2f} m, max |beta| "
+            f"{f['sideslip_max_deg']:.2f} deg, radius {f['turn_radius_m']:.1f} m, rudder at a "
+            f"limit {sat['rudder_rad']['at_min'] + sat['rudder_rad']['at_max']:.1f} %, thrust at "
+            f"idle {sat['thrust_n']['at_min']:.1f} % / full {sat['thrust_n']['at_max']:.1f} % of "
+            "the steps")
 
 
 def _sentence(case: str, law: str):
     def text(summary):
         th, ff = (summary["flights"][w][f"{case}-{law}"] for w in ("thesis", "flightfaux"))
-        sat = ff["saturation_percent"]
-        return (f"thesis weights: {_ending(th)}. flightfaux weights: {_ending(ff)}, max |h - "
-                f"h_cmd| {ff['altitude_error_max_m']:.2f} m, max |beta| "
-                f"{ff['sideslip_max_deg']:.2f} deg, radius {ff['turn_radius_m']:.1f} m, thrust "
-                f"at idle {sat['thrust_n']['at_min']:.1f} % / full {sat['thrust_n']['at_max']:.1f} "
-                "% of the steps")
+        return (f"thesis weights (1.5e3 on p q r): {_numbers(th)}. flightfaux weights: "
+                f"{_numbers(ff)}")
     return text
 
 
@@ -427,8 +467,14 @@ for sid, (case, law, said) in enumerate((
          "the actuators within their limits"),
         ("turbulent", "fpre", "turbulence makes FPRE's responses oscillate, yet the turn, the "
          "altitude and nearly zero sideslip are held")), 1):
+    # In turbulence the sentences say nothing of the actuators, and the reading holds them.
+    reproduced = case == "turbulent"
     claims.claim(f"7.s{sid}", "7", "Section 7.5.2" if law == "fpre" else "Section 7.4.1", said,
-                 _sentence(case, law), verdict="differs", test=UNSTABLE, why=WHY)
+                 _sentence(case, law), verdict="reproduced" if reproduced else "differs",
+                 test=_flies(case, law),
+                 why="" if reproduced else f"{PRINTED_WHY}; {READ} the turn, the altitude and "
+                 "the sideslip are held, but the rudder is at its +-25 deg limits on 18 % (FPRE) "
+                 "and 49 % (SDRE) of the steps (docs/decisions.md, 'The thesis's weights')")
 
 
 def _thrust(summary):
@@ -442,5 +488,8 @@ def _thrust(summary):
 
 
 claims.claim("7.s5", "7", "Section 7.5.2.2", "in turbulence FPRE saturates thrust less than SDRE",
-             _thrust, verdict="differs", test=UNSTABLE,
-             why=WHY + "; with flightfaux's weights FPRE idles thrust more often than SDRE")
+             _thrust, verdict="differs",
+             test=f"{READING_TEST}::test_in_turbulence_fpre_and_sdre_saturate_thrust_alike",
+             why=PRINTED_WHY + "; read with 1.5e3 on p q r both laws have thrust at a limit on "
+                               "93.5 % of the steps, within a tenth of a point of each other, and "
+                               "with flightfaux's weights FPRE idles thrust more often than SDRE")

@@ -73,7 +73,7 @@ class Weights:
     roll) grow with dynamic pressure: about -9 and -5 rad/s at 25 m/s, -25 and -14
     at 40 m/s, -58 and -32 at 60 m/s, so |lambda| dt stays below 0.5 at 120 Hz up to
     60 m/s; the outer loop's lie near -0.5 to -3 rad/s.  :data:`THESIS_WEIGHTS` are
-    (7.46)-(7.49).
+    (7.46)-(7.49) as printed, :data:`THESIS_READING_WEIGHTS` what weights = "thesis" flies.
     """
 
     R1_in: tuple = (1.0, 10.0, 10.0, 400.0, 2000.0, 2000.0)  # u v w p q r
@@ -82,18 +82,26 @@ class Weights:
     R2_out: tuple = (1000.0, 1000.0, 25.0, 25.0, 25.0)       # v w p q r
 
 
-# (7.46)-(7.49); u's 1e2 is dropped from R2,out because u is not an outer input here.
+# (7.46)-(7.49) as printed; u's 1e2 is dropped from R2,out because u is not an outer input here.
 # Their closed-loop poles reach -1.6e3 (inner) and -4.5e3 rad/s (outer), but the inner
-# loop's roll and yaw poles are -1 to -10 rad/s: the dual loop is unstable at trim (an
-# eigenvalue near +308 rad/s) and departs within seconds at any control rate
-# (docs/decisions.md, "The thesis's weights").
+# loop's roll and sideslip poles are -1 to -190 rad/s: the dual loop is unstable at trim (an
+# eigenvalue near +308 rad/s), departs within seconds at any control rate, and a discrete
+# design with these weights is unstable at every rate too (docs/decisions.md, "The thesis's
+# weights").
 THESIS_WEIGHTS = Weights(R1_in=(1e3, 1e2, 10.0, 1e5, 2e6, 4e6), R2_in=(1e4, 1e2, 1e4, 1e-3),
                          R1_out=(3e4, 2e4, 1e4, 1e4), R2_out=(1e2, 2e3, 1.5e-3, 1.5e-3, 1.5e-3))
+# What weights = "thesis" flies: (7.46)-(7.49) with R2,out's block on p q r read as 1.5e3 I3,
+# the printed 1.5e-3 I3 with its exponent's sign changed.  Of the readings tried it is the
+# one under which the dual loop is stable at trim (largest real part -0.087 rad/s), the
+# outer poles -2.6 to -10 rad/s below the inner loop's; the inner loop's -1645 rad/s still
+# needs the 6 kHz rate (apps/thesis_flights.py: READINGS).
+THESIS_READING_WEIGHTS = dataclasses.replace(THESIS_WEIGHTS,
+                                             R2_out=(1e2, 2e3, 1.5e3, 1.5e3, 1.5e3))
 #: (7.49)'s weight on u, which the thesis's own outer loop has among its inputs
 #: (apps/thesis_flights.py: thesis_loop).
 THESIS_R2_OUT_U = 1e2
 #: The weight sets a scenario names ([controller] weights).
-WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_WEIGHTS}
+WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_READING_WEIGHTS}
 #: The thrust limit each set flies with: the thesis's Figs. 7.11 and 7.19 saturate thrust
 #: near 150 N (docs/decisions.md, "The thesis's weights").
 THRUST_MAX_N = {"flightfaux": TacticalUAV.thrust_max_n, "thesis": 150.0}

@@ -19,7 +19,8 @@ from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_k
 from flightfaux.models.tactical_uav.trim import level_turn_trim
 from flightfaux.scenarios import ScenarioError, metrics
 
-THESIS, FLIGHTFAUX = dual_loop.WEIGHT_SETS["thesis"], dual_loop.WEIGHT_SETS["flightfaux"]
+# (7.46)-(7.49) as printed; weights = "thesis" flies a reading (test_thesis_weights_reading.py).
+THESIS, FLIGHTFAUX = dual_loop.THESIS_WEIGHTS, dual_loop.WEIGHT_SETS["flightfaux"]
 
 
 def scipy_poles(A, B, R1, R2):
@@ -59,7 +60,7 @@ def test_the_thesis_weights_make_the_dual_loop_unstable_at_trim(tmp_path):
     s = thesis_flights.scenario("uniform", "sdre", "thesis").replace(
         flight={"duration_s": 8.0}, maneuver={"start_s": 2.0})
     assert s.control_hz == 6000.0
-    summary = fly(s, tmp_path)
+    summary = fly(s, tmp_path, weights=THESIS)
     assert not summary["completed"] and "departed" in summary["failure"]
     # Before it departs every input has hit its limits (the percentage of steps flown).
     sat = summary["saturation_percent"]
@@ -78,10 +79,10 @@ def test_light_turbulence_exceeds_the_thesis_wind(tmp_path):
 
 def test_saturation_per_input_counts_every_step_at_a_limit(tmp_path):
     # Telemetry at the control rate has every step: the per-input count must be the rows at
-    # each limit, counted here independently.  A thesis-weight flight saturates everything.
+    # each limit, counted here independently.  The printed thesis weights saturate everything.
     s = thesis_flights.scenario("uniform", "fpre", "thesis").replace(
         flight={"duration_s": 1.0, "telemetry_hz": 6000.0}, maneuver={"start_s": 0.5})
-    summary = fly(s, tmp_path)
+    summary = fly(s, tmp_path, weights=THESIS)
     cols, rows = read_telemetry(tmp_path / "telemetry.csv")
     lo, hi = dual_loop.limits(TacticalUAV(), "thesis").controls_min, \
         dual_loop.limits(TacticalUAV(), "thesis").controls_max

@@ -10,7 +10,9 @@ from flightfaux.apps import thesis_flights
 from flightfaux.autopilot import dual_loop
 from flightfaux.models.tactical_uav import sdc
 
-THESIS, FLIGHTFAUX = dual_loop.WEIGHT_SETS["thesis"], dual_loop.WEIGHT_SETS["flightfaux"]
+# THESIS: (7.46)-(7.49) as printed; READING: what weights = "thesis" flies (1.5e3 on p q r).
+THESIS, FLIGHTFAUX = dual_loop.THESIS_WEIGHTS, dual_loop.WEIGHT_SETS["flightfaux"]
+READING = dual_loop.WEIGHT_SETS["thesis"]
 
 
 def loop_models(point):
@@ -80,7 +82,7 @@ def test_the_discrete_tracking_gains_tend_to_the_continuous_ones():
     # the fastest pole of flightfaux's weights (25 rad/s) moves by |lambda| dt = 2.5e-4: 1e-3.
     point = thesis_flights.trim_point()
     for loop, (A, B, D1) in loop_models(point).items():
-        R1, R2 = np.diag(getattr(FLIGHTFAUX, f"R1_{loop}")), np.diag(getattr(FLIGHTFAUX, f"R2_{loop}"))
+        R1, R2 = (np.diag(getattr(FLIGHTFAUX, f"{w}_{loop}")) for w in ("R1", "R2"))
         P = scipy.linalg.solve_continuous_are(A, B, R1, R2)
         M = np.linalg.inv(A.T - P @ B @ np.linalg.solve(R2, B.T))
         continuous = (-np.linalg.solve(R2, B.T @ P), -np.linalg.solve(R2, B.T @ M @ R1),
@@ -123,20 +125,26 @@ def test_the_discrete_design_with_the_thesis_weights_is_unstable_at_every_rate()
         # towards exp(308 dt) of the continuous cascade's root (1.053 at 6 kHz).
         assert np.all(np.diff(rho) < 0)
         assert 1.0 < rho[-1] < np.exp(308.34 / 6000.0)
-    # The method's check: flightfaux's weights are stable at every rate, and the sampled
-    # loop's slowest mode is the continuous cascade's -0.023 rad/s (log(rho)/dt, to 1e-3 rad/s:
-    # the discrete design moves that mode by O(|lambda| dt) of its own small size).
-    continuous = thesis_flights.cascade_eigenvalues(FLIGHTFAUX).real.max()
-    for hz, rho in thesis_flights.spectral_radii(FLIGHTFAUX).items():
-        assert rho < 1.0
-        assert np.log(rho) * float(hz) == pytest.approx(continuous, abs=1e-3)
+    # The method's check: flightfaux's weights are stable at every rate, and so is the reading
+    # weights = "thesis" flies; the sampled loop's slowest mode, log(rho)/dt, tends to the
+    # continuous cascade's (-0.023 and -0.087 rad/s) as dt -> 0.  The discrete design moves
+    # it by O(dt) (0.7 dt rad/s for the reading, whose inner loop's -1645 rad/s is sampled at
+    # |lambda| dt = 14 at 120 Hz), so the tolerance is 1e-3 + dt rad/s.
+    for weights in (FLIGHTFAUX, READING):
+        continuous = thesis_flights.cascade_eigenvalues(weights).real.max()
+        assert continuous < -0.02
+        for hz, rho in thesis_flights.spectral_radii(weights).items():
+            assert rho < 1.0
+            assert np.log(rho) * float(hz) == pytest.approx(continuous, abs=1e-3 + 1 / float(hz))
 
 
 def test_readings_of_the_weights():
     found = thesis_flights.readings()
     # Largest real parts in rad/s, far from zero against the differences' ~1e-4 rad/s.
     assert found["as printed"]["flightfaux"] > 300 and found["as printed"]["thesis"] > 300
-    # An exponent's sign: p q r weighted 1.5e3 in R2,out makes both dual loops stable.
+    # An exponent's sign: p q r weighted 1.5e3 in R2,out makes both dual loops stable; it is
+    # what weights = "thesis" flies.
+    assert thesis_flights.READINGS["rates 1.5e3"][1] == READING
     assert found["rates 1.5e3"]["flightfaux"] < -0.05 and found["rates 1.5e3"]["thesis"] < -0.05
     # Every entry inverted: unstable either way.
     assert found["inverses"]["flightfaux"] > 1.0 and found["inverses"]["thesis"] > 1.0
