@@ -266,7 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--duration", type=float, metavar="S", help="override [flight] duration_s")
     fl.add_argument("--seed", type=int, metavar="N", help="override [atmosphere] seed")
     fl.add_argument("--weights", metavar="SET",
-                    help="override [controller] weights: flightfaux, or thesis ((7.46)-(7.49))")
+                    help="override [controller] weights: flightfaux; thesis ((7.46)-(7.49) with the "
+                         "rate weights of R2,out read as 1.5e3, which flies); or thesis-printed "
+                         "(as printed: the dual loop is unstable and departs)")
     fl.add_argument("--control-hz", type=float, metavar="HZ",
                     help="override [controller] control_hz, the autopilot's and JSBSim's rate "
                          "(default: the weights' own, 120 Hz for flightfaux's, 6000 for the thesis's)")

@@ -41,7 +41,7 @@ from flightfaux.models.tactical_uav.trim import level_turn_trim
 
 CASES = {"uniform": "coordinated-turn", "turbulent": "coordinated-turn-turbulent"}
 LAWS = ("sdre", "fpre")
-WEIGHTS = tuple(dual_loop.WEIGHT_SETS)  # ("flightfaux", "thesis")
+WEIGHTS = tuple(dual_loop.WEIGHT_SETS)  # ("flightfaux", "thesis", "thesis-printed")
 TRIM_AIRSPEED_MPS, TRIM_ALTITUDE_M = 40.0, 1000.0
 # The figures' quantities: the telemetry column, its factor to the figure's unit.
 DEG = math.degrees(1.0)
@@ -282,7 +282,7 @@ def readings() -> dict:
 
 
 #: The weight sets analysed at trim: those a scenario names and (7.46)-(7.49) as printed.
-ANALYSED = {**dual_loop.WEIGHT_SETS, "printed": dual_loop.THESIS_WEIGHTS}
+ANALYSED = dual_loop.WEIGHT_SETS
 
 
 @claims.source("7")
@@ -302,12 +302,12 @@ def run(out_dir) -> dict:
             "outer_fastest": float(np.abs(poles["outer"]).max()),
             "outer_slowest": float(np.abs(poles["outer"]).min())}
         summary["sampled"][w] = spectral_radii(ws)
-    summary["sampled"]["printed-own-loop"] = spectral_radii(ANALYSED["printed"], "thesis")
+    summary["sampled"]["printed-own-loop"] = spectral_radii(ANALYSED["thesis-printed"], "thesis")
     for w in WEIGHTS:
         summary["flights"][w] = {f"{case}-{law}": flight(case, law, w, out_dir / f"{w}-{case}-{law}")
                                  for case in CASES for law in LAWS}
     summary["readings"] = readings()
-    (out_dir / "thesis_flights.json").write_text(json.dumps(summary, indent=1))
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary
 
 
@@ -407,7 +407,7 @@ def _poles(summary):
         f"{w}: inner poles {-p[w]['inner_fastest']:.4g} to {-p[w]['inner_slowest']:.3g}, outer "
         f"{-p[w]['outer_fastest']:.4g} to {-p[w]['outer_slowest']:.3g} rad/s, the cascade's "
         f"largest real part {p[w]['cascade_max_real']:+.3g} rad/s"
-        for w in ("printed", "thesis", "flightfaux"))
+        for w in ("thesis-printed", "thesis", "flightfaux"))
 
 
 claims.claim("7.w", "7", "(7.46)-(7.49)", "these weights make the dual loop fly the turn",

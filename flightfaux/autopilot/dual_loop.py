@@ -101,10 +101,10 @@ THESIS_READING_WEIGHTS = dataclasses.replace(THESIS_WEIGHTS,
 #: (apps/thesis_flights.py: thesis_loop).
 THESIS_R2_OUT_U = 1e2
 #: The weight sets a scenario names ([controller] weights).
-WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_READING_WEIGHTS}
+WEIGHT_SETS = {"flightfaux": Weights(), "thesis": THESIS_READING_WEIGHTS, "thesis-printed": THESIS_WEIGHTS}
 #: The thrust limit each set flies with: the thesis's Figs. 7.11 and 7.19 saturate thrust
 #: near 150 N (docs/decisions.md, "The thesis's weights").
-THRUST_MAX_N = {"flightfaux": TacticalUAV.thrust_max_n, "thesis": 150.0}
+THRUST_MAX_N = {"flightfaux": TacticalUAV.thrust_max_n, "thesis": 150.0, "thesis-printed": 150.0}
 
 
 def limits(params: TacticalUAV, weights: str) -> TacticalUAV:

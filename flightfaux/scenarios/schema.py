@@ -25,12 +25,12 @@ from flightfaux.scenarios.maneuvers.mission import Mission
 
 CONTROL_HZ = 120.0  # the autopilot's default rate and JSBSim's step
 # The weight sets a scenario may name (flightfaux.autopilot.dual_loop.WEIGHT_SETS) and the
-# control rate each flies at unless [controller] control_hz says otherwise.  The thesis's
-# (7.46)-(7.49) place closed-loop poles near -1.7e3 (inner) and -4.5e3 rad/s (outer): a
-# continuous design realised by a sampled loop needs |lambda| dt well below 1, and 6 kHz
-# gives 0.75 at the fastest.  (They depart all the same: with them the dual loop itself is
-# unstable; docs/decisions.md, "The thesis's weights".)
-DEFAULT_CONTROL_HZ = {"flightfaux": CONTROL_HZ, "thesis": 6000.0}
+# control rate each flies at unless [controller] control_hz says otherwise.  "thesis" is
+# (7.46)-(7.49) with R2,out's block on p q r read as 1.5e3 I3: its fastest pole, the inner
+# loop's -1645 rad/s, needs |lambda| dt well below 1 in a sampled loop, 0.27 at 6 kHz, and it
+# flies.  "thesis-printed" is the set as printed (outer poles to -4.5e3 rad/s), with which the
+# dual loop itself is unstable and departs at any rate (docs/decisions.md, "The thesis's weights").
+DEFAULT_CONTROL_HZ = {"flightfaux": CONTROL_HZ, "thesis": 6000.0, "thesis-printed": 6000.0}
 WEIGHT_SETS = tuple(DEFAULT_CONTROL_HZ)
 # The fastest control rate: JSBSim steps once a control step, and a flight keeps every
 # step's commands and metrics in memory (MAX_STEPS below).

@@ -121,7 +121,7 @@ def test_the_control_rate_follows_the_weights_unless_given():
 
 
 @pytest.mark.parametrize("keys, words", [
-    ({"weights": "bryson"}, "[controller] weights = 'bryson'; choose one of flightfaux, thesis"),
+    ({"weights": "bryson"}, "[controller] weights = 'bryson'; choose one of flightfaux, thesis, thesis-printed"),
     ({"control_hz": 0.5}, "[controller] control_hz = 0.5 is outside 1-20000 Hz"),
     ({"control_hz": 50000.0}, "is outside 1-20000 Hz"),
     ({"control_hz": 1000.0, "gain_update_hz": 300.0},
@@ -152,7 +152,7 @@ def test_the_command_line_names_the_weights_and_the_rate(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().splitlines() == [
         "flightfaux fly: coordinated-turn.toml: [controller] weights = 'bryson'; choose one of "
-        "flightfaux, thesis"]
+        "flightfaux, thesis, thesis-printed"]
     r = subprocess.run([sys.executable, "-m", "flightfaux", "fly", "coordinated-turn",
                         "--control-hz", "240", "--duration", "11", "--out", str(tmp_path)],
                        capture_output=True, text=True, timeout=120)
