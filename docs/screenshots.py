@@ -74,12 +74,13 @@ def screenshots(work: Path) -> None:
     shots = {"flight.png": ("turn-sdre.rrd", 45.0, "sim_time"),
              "mission.png": ("racetrack.rrd", 200.0, "sim_time"),
              "compare.png": ("compare.rrd", 45.0, "sim_time"),
-             "example.png": ("example-6.6.rrd", 20.0, "sim_time")}
-    with rerun_render.headless_viewer() as viewer:
-        for png, (rrd, t, timeline) in shots.items():
+             "example.png": ("example-6.6.rrd", 2000, "step")}
+    for png, (rrd, t, timeline) in shots.items():
+        # A viewer each: one keeps a layout per application, and each shot is of the file's own.
+        with rerun_render.headless_viewer() as viewer:
             rerun_render.show(viewer, work / rrd, t, timeline)
             viewer.save_screenshot(str(IMG / png))
-            print(f"wrote docs/img/{png} ({rrd} at {t:g} s)")
+        print(f"wrote docs/img/{png} ({rrd} at {timeline} {t:g})")
 
 
 def main(argv: list[str] | None = None) -> int:

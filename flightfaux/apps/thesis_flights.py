@@ -421,7 +421,7 @@ def _sampled(summary):
     def radii(key):
         return ", ".join(f"{hz} Hz {rho:.4f}" for hz, rho in summary["sampled"][key].items())
     return (f"spectral radius of the sampled dual loop at trim, thesis weights as printed: "
-            f"{radii('printed')}; with the thesis's own outer loop: {radii('printed-own-loop')}; "
+            f"{radii('thesis-printed')}; with the thesis's own outer loop: {radii('printed-own-loop')}; "
             f"read with 1.5e3 on p q r: {radii('thesis')}; flightfaux weights: "
             f"{radii('flightfaux')}")
 

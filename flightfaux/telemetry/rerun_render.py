@@ -83,7 +83,7 @@ def show(client, rrd: str | Path, time_s: float, timeline: str = "sim_time") -> 
         if time.monotonic() > deadline:
             raise TimeoutError(f"the viewer did not load {rrd} within {LOAD_TIMEOUT_S:.0f} s")
         time.sleep(0.2)
-    if timeline == "sim_time":
+    if timeline == "sim_time":  # a flight's, in seconds; an example's discrete runs count steps
         client.set_time(timeline, duration=float(time_s), play_state="paused")
     else:
         client.set_time(timeline, sequence=int(time_s), play_state="paused")

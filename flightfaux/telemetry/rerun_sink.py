@@ -52,7 +52,10 @@ from flightfaux.telemetry.rerun_flight import FlightRun
 
 log = logging.getLogger(__name__)
 
-APP_ID = "flightfaux"
+# One application id per kind of recording: the viewer keeps one active layout per id, so a
+# comparison or an example opened after a flight gets its own layout, not the flight's.
+APP_IDS = {"flight": "flightfaux flight", "compare": "flightfaux comparison",
+           "example": "flightfaux example"}
 VIEWER_TIMEOUT_S = 1.0   # to reach a viewer's port before connecting (Rerun itself waits 5 s)
 FINISH_TIMEOUT_S = 10.0  # for the last data to reach the file or viewer at finish()
 CALL_TIMEOUT_S = 10.0    # the longest one call on a recording may take: then its peer is dropped
@@ -231,10 +234,11 @@ class _Recording:
         return lambda *args, **kwargs: self.calls(method, *args, **kwargs)
 
 
-def _start(target: str, blueprint: rrb.Blueprint, name: str) -> _Recording:
-    """The recording of ``target``; what can be checked at once (no viewer there, a path that
-    cannot be written) raises here, the rest goes through the recording's own thread."""
-    rec = rr.RecordingStream(APP_ID)
+def _start(target: str, blueprint: rrb.Blueprint, name: str, kind: str) -> _Recording:
+    """The recording of ``target`` (``kind`` a key of APP_IDS); what can be checked at once (no
+    viewer there, a path that cannot be written) raises here, the rest goes through the
+    recording's own thread."""
+    rec = rr.RecordingStream(APP_IDS[kind])
     calls = _Calls(target)
     url = None
     if target == "spawn":
@@ -302,7 +306,8 @@ class RerunSink(Sink):
         if self._rec is None:
             name = str(meta.get("recording", meta.get("scenario", "flight")))
             alone = None if trajectory or compared else blueprint_for("flight", entities=run.entities())
-            self._rec = _start(self.target, alone, name)
+            kind = "example" if trajectory else "compare" if compared else "flight"
+            self._rec = _start(self.target, alone, name, kind)
             if compared:  # the 3D view of every run's world
                 self._rec.log("runs", rr.ViewCoordinates.RIGHT_HAND_Z_DOWN, static=True)
         run.start(self._rec)
