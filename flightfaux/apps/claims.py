@@ -59,7 +59,8 @@ class Claim:
 
 
 CLAIMS: dict[str, Claim] = {}
-SOURCES: dict[str, Callable[[Path], dict]] = {}  # runs other than the examples: name -> run(out_dir)
+SOURCES: dict[str, Callable[[Path], dict]] = {}
+SOURCE_MODULES = ("flightfaux.apps.thesis_flights",)  # where the runs other than the examples live  # runs other than the examples: name -> run(out_dir)
 
 
 def claim(id: str, source: str, where: str, thesis: str, finds: Callable[[dict], str], *,
@@ -79,7 +80,8 @@ def claim(id: str, source: str, where: str, thesis: str, finds: Callable[[dict],
 
 
 def source(name: str):
-    """Register ``fn(out_dir) -> summary`` as the run that claims with ``source=name`` read."""
+    """Register ``fn(out_dir) -> summary`` as the run that claims with ``source=name`` read;
+    like an example, it writes its summary to ``out_dir/summary.json`` as well."""
     def register(fn):
         if name in SOURCES:
             raise ValueError(f"source {name} registered twice")
@@ -89,8 +91,13 @@ def source(name: str):
 
 
 def load_all() -> dict[str, Claim]:
-    """Every claim: importing the examples registers theirs."""
+    """Every claim: importing the examples and the modules of SOURCE_MODULES registers theirs."""
+    import importlib
+
     from flightfaux.apps.examples import registry
+
+    for module in SOURCE_MODULES:  # by name: they import this module, which must not import them
+        importlib.import_module(module)
 
     registry.available()
     return dict(CLAIMS)
@@ -129,8 +136,12 @@ def report(summaries: dict[str, dict], header: str = "") -> str:
     return "\n".join(lines)
 
 
-def run_sources(out_dir: Path, names: list[str] | None = None) -> dict[str, dict]:
-    """Run every source (every example and the registered runs), each into out_dir/NAME."""
+def run_sources(out_dir: Path, names: list[str] | None = None, *, reuse: bool = False,
+                progress: Callable[[str], None] = lambda line: None) -> dict[str, dict]:
+    """Run every source (every example and the registered runs), each into out_dir/NAME;
+    with ``reuse``, a source whose out_dir/NAME/summary.json exists is read, not run again."""
+    import json
+
     from flightfaux.apps.examples import registry
 
     claims = load_all()
@@ -138,6 +149,11 @@ def run_sources(out_dir: Path, names: list[str] | None = None) -> dict[str, dict
     summaries = {}
     for name in wanted:
         where = Path(out_dir) / name
+        if reuse and (where / "summary.json").is_file():
+            summaries[name] = json.loads((where / "summary.json").read_text())
+            progress(f"{name}: read {where / 'summary.json'}")
+            continue
+        progress(f"{name}: running into {where}")
         if name in SOURCES:
             summaries[name] = SOURCES[name](where)
         else:
