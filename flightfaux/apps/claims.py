@@ -59,8 +59,8 @@ class Claim:
 
 
 CLAIMS: dict[str, Claim] = {}
-SOURCES: dict[str, Callable[[Path], dict]] = {}
-SOURCE_MODULES = ("flightfaux.apps.thesis_flights",)  # where the runs other than the examples live  # runs other than the examples: name -> run(out_dir)
+SOURCES: dict[str, Callable[[Path], dict]] = {}  # runs other than the examples: name -> run(out_dir)
+SOURCE_MODULES = ("flightfaux.apps.thesis_flights",)  # where the runs other than the examples live
 
 
 def claim(id: str, source: str, where: str, thesis: str, finds: Callable[[dict], str], *,
