@@ -12,11 +12,16 @@ from __future__ import annotations
 import json
 import math
 import os
+import queue
+import signal
 import socket
 import subprocess
 import sys
+import threading
+import time
 from collections import defaultdict
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
@@ -229,3 +234,30 @@ class Recording:
 def read_rrd():
     """``read_rrd(path)``: a :class:`Recording` of an .rrd file."""
     return Recording
+
+
+def start_rerun_server(port: int, saved) -> subprocess.Popen:
+    """`rerun --port P --save FILE`, a viewer's gRPC server, in a process group of its own (the
+    `rerun` script starts the viewer binary as a child), once it listens.  It gets Rerun's own
+    log filter, as a viewer a user starts would: flightfaux quiets Rerun's client in its own
+    process, and the line this waits for is the server's INFO."""
+    env = {**os.environ, "RUST_LOG": "info"}
+    server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port), "--save",
+                               str(saved)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              start_new_session=True, env=env)
+    lines: queue.SimpleQueue = queue.SimpleQueue()
+    threading.Thread(target=lambda: [lines.put(line) for line in server.stdout], daemon=True).start()
+    deadline = time.monotonic() + 30  # it starts in about a second; 30 s on two busy cores
+    while True:
+        try:
+            if "Listening for gRPC" in lines.get(timeout=max(0.0, deadline - time.monotonic())):
+                return server
+        except queue.Empty:
+            os.killpg(server.pid, signal.SIGKILL)
+            raise AssertionError("rerun did not start listening within 30 s") from None
+
+
+@pytest.fixture
+def rerun_server():
+    """:func:`start_rerun_server`, for the tests that stream to a real viewer's server."""
+    return start_rerun_server

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import socket
 import subprocess
@@ -186,19 +187,15 @@ def test_bad_target_is_a_value_error_naming_it(target):
     assert repr(target) in str(err.value) and "\n" not in str(err.value)
 
 
-def test_streams_to_a_viewer_at_a_url(turn, free_port, tmp_path, read_rrd):
+def test_streams_to_a_viewer_at_a_url(turn, free_port, tmp_path, read_rrd, rerun_server):
     """A real viewer-side process: `rerun --port P --save FILE` takes the stream and saves it."""
     port = free_port(socket.SOCK_STREAM)
     saved = tmp_path / "viewer.rrd"
-    server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port), "--save", str(saved)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    server = rerun_server(port, saved)
     try:
-        deadline = time.monotonic() + 15
-        while "Listening for gRPC" not in server.stdout.readline():
-            assert time.monotonic() < deadline and server.poll() is None, "rerun did not start"
         record(turn, f"rerun+http://127.0.0.1:{port}/proxy")
     finally:
-        server.send_signal(signal.SIGINT)  # its "Abort with Ctrl-C" ends the saved file
+        os.killpg(server.pid, signal.SIGINT)  # its "Abort with Ctrl-C" ends the saved file
         server.wait(30)  # it writes the file out first: over 10 s on two busy cores
     with pytest.warns(RerunWarning, match="no footer"):  # a streamed file has no manifest
         rec = read_rrd(saved)

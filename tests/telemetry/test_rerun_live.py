@@ -28,16 +28,12 @@ def _fly(out, target, udp_port):
 
 
 @pytest.fixture
-def viewer(free_port, tmp_path):
+def viewer(free_port, tmp_path, rerun_server):
     """`rerun --port P --save FILE`, a viewer's gRPC server, in a process group of its own (the
     `rerun` script starts the viewer binary as a child): (url, saved file, process)."""
     port = free_port(socket.SOCK_STREAM)
     saved = tmp_path / "viewer.rrd"
-    server = subprocess.Popen([str(Path(sys.executable).parent / "rerun"), "--port", str(port), "--save", str(saved)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
-    deadline = time.monotonic() + 30
-    while "Listening for gRPC" not in server.stdout.readline():
-        assert time.monotonic() < deadline and server.poll() is None, "rerun did not start"
+    server = rerun_server(port, saved)
     yield f"rerun+http://127.0.0.1:{port}/proxy", saved, server
     if server.poll() is None:
         os.killpg(server.pid, signal.SIGKILL)
