@@ -71,11 +71,17 @@ def test_fpre_Pa_converges_to_the_dare_solution_and_is_what_the_law_used():
 
 
 @pytest.fixture(scope="module")
-def levels():
-    """ln|z| range of each loop, for (3.64)'s B and the printed B."""
-    return {(fb, printed): {k: ch3.error_levels(tr)["ln_z_range"] for k, tr in
-                            ch3.two_mass_runs(fb, printed_B=printed).items()}
+def all_runs():
+    """Both loops of Examples 3.1 (False) and 3.2 (True), for (3.64)'s B and the printed B."""
+    return {(fb, printed): ch3.two_mass_runs(fb, printed_B=printed)
             for fb in (False, True) for printed in (False, True)}
+
+
+@pytest.fixture(scope="module")
+def levels(all_runs):
+    """ln|z| range of each loop, for (3.64)'s B and the printed B."""
+    return {key: {k: ch3.error_levels(tr)["ln_z_range"] for k, tr in trajs.items()}
+            for key, trajs in all_runs.items()}
 
 
 def test_error_levels_of_figs_3_4_and_3_9(levels):
@@ -88,6 +94,31 @@ def test_error_levels_of_figs_3_4_and_3_9(levels):
     for lo, hi in levels[True, True].values():
         assert fills_axis(lo, hi, (-20.0, 10.0), 10.0)
     assert all(lo < -20.0 for lo, _ in levels[True, False].values())
+
+
+def fits(trajs, panels):
+    """Which panels of a figure the runs' curves fill (claims 3.1d, 3.2c)."""
+    summary = {"variants": {k: ch3.panel_ranges(tr) for k, tr in trajs.items()}}
+    return {label: ok for label, (_, ok) in ch3.panel_fits(summary, panels, trajs).items()}
+
+
+def test_state_and_input_scales_of_figs_3_4_and_3_9(all_runs):
+    full, output = all_runs[False, False], all_runs[True, False]
+    # Fig. 3.4: x1, x2, u fill their axes; x3 (both loops) leaves +-2, x4 (FPRE) leaves +-10.
+    assert fits(full, ch3.FIG_3_4_PANELS) == dict(x1=True, x2=True, x3=False, x4=False, u=True)
+    assert all(tr.x[:, 2].max() > 2.0 for tr in full.values())
+    assert np.abs(full["ARE"].x[:, 3]).max() <= 10.0 < np.abs(full["FPRE"].x[:, 3]).max()
+    # The printed B brings x4 inside +-10, not x3 inside +-2.
+    assert fits(all_runs[False, True], ch3.FIG_3_4_PANELS) == dict(x1=True, x2=True, x3=False,
+                                                                   x4=True, u=True)
+    # Fig. 3.9: x1-x3 fill their axes; FPRE's x4 leaves +-20 (ARE's does not) and its u +-50.
+    assert fits(output, ch3.FIG_3_9_PANELS) == dict(x1=True, x2=True, x3=True, x4=False, u=False)
+    assert np.abs(output["ARE"].x[:, 3]).max() <= 20.0 < np.abs(output["FPRE"].x[:, 3]).max()
+    assert np.abs(output["ARE"].u).max() <= 50.0 < np.abs(output["FPRE"].u).max()
+    # The printed B brings x4 inside +-20 and sends u further out (beyond 60).
+    assert fits(all_runs[True, True], ch3.FIG_3_9_PANELS) == dict(x1=True, x2=True, x3=True,
+                                                                  x4=True, u=False)
+    assert np.abs(all_runs[True, True]["FPRE"].u).max() > 60.0
 
 
 def test_run_example_3_2_writes_summary_and_figures(tmp_path):

@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION
-from flightfaux.apps.examples import ch4
+from flightfaux.apps.examples import ch3, ch4
 from flightfaux.apps.examples.ch2 import fills_axis
 from flightfaux.apps.examples.registry import available, run_example
 from flightfaux.models import flexible_beam, mathieu, rotating_disc
@@ -18,12 +18,18 @@ def test_every_example_of_chapter_4_is_registered():
     assert {f"4.{i}" for i in range(1, 8)} <= set(available())
 
 
-def test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0():
+@pytest.fixture(scope="module")
+def mathieu_full():
+    """Example 4.1's three FPRE loops, with the example's own settings."""
+    return ch4._mathieu_runs(1.0, output=False)
+
+
+def test_example_4_1_open_loop_diverges_and_fpre_stabilises_from_every_P0(mathieu_full):
     x0 = mathieu.X0
     opened = ch4.open_loop(mathieu.model(), x0, ch4.MATHIEU_HORIZON_S, ch4.MATHIEU_DT_S)
     # Fig. 4.1: inside the first instability tongue the free response grows (~8x in 20 s).
     assert opened.final_state_norm() > 5 * np.linalg.norm(x0)
-    runs = ch4._mathieu_runs(1.0, output=False)  # the example's own settings
+    runs = mathieu_full
     for label, tr in runs.items():
         assert tr.completed and tr.final_state_norm() < REGULATION_FRACTION * np.linalg.norm(x0), label
     # Fig. 4.2 (b)'s axis [-20, 5]: u(0) = -R2^-1 b (P0 x0)_2 = -20 for P0 = 10 I is its bottom.
@@ -42,6 +48,28 @@ def test_example_4_3_output_feedback_stabilises_the_mathieu_equation():
     for label, tr in runs.items():
         assert tr.completed, label
         assert tr.final_state_norm() < REGULATION_FRACTION * np.linalg.norm(mathieu.X0), label
+
+
+def test_state_and_input_scales_of_figs_4_2_4_4_4_6_and_4_8(mathieu_full):
+    runs = {"4.1e": (mathieu_full, None), "4.3c": (ch4._mathieu_runs(1.0, output=True), None),
+            **{id: (ch4._disc_runs(10.0, output, horizon_s=ch4.DISC_FIGURE_S), ch4.DISC_FIGURE_S)
+               for id, output in (("4.2c", False), ("4.4c", True))}}
+    fits = {}
+    for id, (trajs, span_s) in runs.items():
+        summary = {"variants": {k: ch3.panel_ranges(tr, span_s) for k, tr in trajs.items()}}
+        fits[id] = {label: ok for label, (_, ok) in
+                    ch3.panel_fits(summary, ch4.STATE_PANELS[id][1], trajs).items()}
+    # Figs. 4.2 (a) and 4.4: every panel filled.
+    assert all(fits["4.1e"].values()) and all(fits["4.2c"].values())
+    # Fig. 4.6: x1 below -0.5 for every P0, x2 below -1.5 for P0 = 10 I only, u short of 1.
+    assert fits["4.3c"] == dict(x1=False, x2=False, u=False)
+    output = runs["4.3c"][0]
+    assert all(tr.x[:, 0].min() < -0.5 for tr in output.values())
+    assert [tr.x[:, 1].min() < -1.5 for tr in output.values()] == [False, False, True]
+    assert max(tr.u.max() for tr in output.values()) < 1.0
+    # Fig. 4.8: the states fit, u's peak (P0 = 10 I, 1.13) stays below the top interval (1.5, 2].
+    assert fits["4.4c"] == dict(x1=True, x2=True, x3=True, x4=True, u=False)
+    assert 1.0 < max(tr.u.max() for tr in runs["4.4c"][0].values()) < 1.5
 
 
 def disc_run(R2, P0_scale, output):

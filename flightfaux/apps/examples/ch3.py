@@ -38,7 +38,7 @@ import numpy as np
 
 from flightfaux import riccati
 from flightfaux.apps.claims import TRACKING_FRACTION, TRACKING_WINDOW, claim
-from flightfaux.apps.examples.ch2 import finite_range
+from flightfaux.apps.examples.ch2 import fills_axis, finite_range
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.control import InternalModelControl, RiccatiLaw, in_series, oscillator
 from flightfaux.control.internal_model import augmented
@@ -122,12 +122,56 @@ def error_levels(tr: Trajectory) -> dict:
             "peak_u": float(np.abs(tr.u).max())}
 
 
+def panel_ranges(tr: Trajectory, span_s: float | None = None) -> dict:
+    """[min, max] of each state and each input over the first ``span_s`` of the run (all of
+    it by default): what a figure's state and input panels draw."""
+    n = tr.steps if span_s is None else min(tr.steps, round(span_s / tr.dt))
+    return {"x_ranges": [finite_range(x) for x in tr.x[:n + 1].T],
+            "u_ranges": [finite_range(u) for u in tr.u[:n].T]}
+
+
+def panel_fits(s: dict, panels: dict, names) -> dict[str, tuple[list[float], bool]]:
+    """Per figure panel: the joint [min, max] of the curves ``names`` draw on it, and whether
+    it gets the thesis's axis (:func:`~flightfaux.apps.examples.ch2.fills_axis`).
+
+    ``panels`` maps a panel's label to (key, index, axis, tick): key "x_ranges" or "u_ranges"
+    of the variants' summaries, index the state or input.
+    """
+    out = {}
+    for label, (key, i, axis, tick) in panels.items():
+        lo = min(s["variants"][k][key][i][0] for k in names)
+        hi = max(s["variants"][k][key][i][1] for k in names)
+        out[label] = ([lo, hi], fills_axis(lo, hi, axis, tick))
+    return out
+
+
+def scale_claim(id: str, where: str, panels: dict, names, test: str, why: str = ""):
+    """A claim on a figure's state and input axes: each panel's axis (from ``panels``, as in
+    :func:`panel_fits`) against the peaks of the curves ``names``; a ``why`` makes it differ."""
+    def axes(p):
+        return ", ".join(f"{label} [{a:g}, {b:g}]" for label, (_, _, (a, b), _) in p.items())
+
+    def finds(s):
+        def curve(k, key, i):
+            lo, hi = s["variants"][k][key][i]
+            return f"{k} [{lo:.3g}, {hi:.3g}]"
+        return "; ".join(
+            f"{label} [{lo:.3g}, {hi:.3g}] {'fills it' if ok else 'does not'} ("
+            + ", ".join(curve(k, *panels[label][:2]) for k in names) + ")"
+            for label, ((lo, hi), ok) in panel_fits(s, panels, names).items())
+
+    claim(id, id[:3], where, "the curves fill the axes " + axes(panels)
+          + " (data extremes in the outer tick intervals)", finds, test=test,
+          **(dict(verdict="differs", why=why) if why else {}))
+
+
 def _output(output_feedback: bool, title: str, extra: dict) -> ExampleOutput:
     trajs = two_mass_runs(output_feedback)
     tol = TRACKING_FRACTION * COMMAND_AMPLITUDE_M
-    variants = {k: tracking_variant(tr, np.eye(4), tol, TRACKING_WINDOW, **error_levels(tr))
+    variants = {k: tracking_variant(tr, np.eye(4), tol, TRACKING_WINDOW, **error_levels(tr),
+                                     **panel_ranges(tr))
                 for k, tr in trajs.items()}
-    extra["printed_B"] = {k: error_levels(tr) for k, tr in
+    extra["printed_B"] = {k: {**error_levels(tr), **panel_ranges(tr)} for k, tr in
                           two_mass_runs(output_feedback, printed_B=True).items()}
     figures = {"states": plots.states(trajs, f"{title}: states", command_row=0),
                "input_and_error": plots.inputs(trajs, f"{title}: control and error", error=True)}
@@ -205,3 +249,25 @@ claim("3.2b", "3.2", "Figs. 3.4 (b), 3.9 (b)",
           "B = 1 output feedback fits Fig. 3.9 (-17.3, -18.5) but full state stays above -20 "
           "(-18.9) (docs/examples.md, 3.1)",
       test=T3 + "test_error_levels_of_figs_3_4_and_3_9")
+
+#: Figs. 3.4 and 3.9: (summary key, index, axis, tick) of each state panel and the input's.
+FIG_3_4_PANELS = {"x1": ("x_ranges", 0, (-1.0, 1.0), 1.0), "x2": ("x_ranges", 1, (-2.0, 2.0), 2.0),
+                  "x3": ("x_ranges", 2, (-2.0, 2.0), 2.0),
+                  "x4": ("x_ranges", 3, (-10.0, 10.0), 10.0),
+                  "u": ("u_ranges", 0, (-50.0, 50.0), 50.0)}
+FIG_3_9_PANELS = {"x1": ("x_ranges", 0, (-1.0, 2.0), 1.0), "x2": ("x_ranges", 1, (-5.0, 5.0), 5.0),
+                  "x3": ("x_ranges", 2, (-5.0, 5.0), 5.0),
+                  "x4": ("x_ranges", 3, (-20.0, 20.0), 20.0),
+                  "u": ("u_ranges", 0, (-50.0, 50.0), 50.0)}
+SCALE_TEST = T3 + "test_state_and_input_scales_of_figs_3_4_and_3_9"
+scale_claim(
+    "3.1d", "Fig. 3.4 (a), (b)", FIG_3_4_PANELS, ("ARE", "FPRE"), SCALE_TEST,
+    "x1, x2 and u fill their axes, x3 and x4 leave them: x3 reaches 2.39 (FPRE) and 2.24 (ARE) "
+    "above the axis's 2, x4 spans [-12.7, 10.3] with FPRE beyond +-10 (ARE's [-7.46, 8.46] "
+    "fits). With the printed B = 1 x4 fits ([-7.96, 6.88]) but x3 still reaches 2.18 (ARE), "
+    "so neither B gives the figure's x3 axis")
+scale_claim(
+    "3.2c", "Fig. 3.9 (a), (b)", FIG_3_9_PANELS, ("ARE", "FPRE"), SCALE_TEST,
+    "x1, x2 and x3 fill their axes, x4 and u leave them: FPRE's x4 falls to -23.8 below the "
+    "axis's -20 (ARE's [-16.3, 16.2] fits) and its u reaches 50.1, just above 50. With the "
+    "printed B = 1 x4 fits ([-18.0, 14.8]) but u spans [-62.1, 59.1] (FPRE), further out")

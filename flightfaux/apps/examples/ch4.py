@@ -76,6 +76,7 @@ import numpy as np
 
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, TRACKING_WINDOW, claim
 from flightfaux.apps.examples.ch2 import finite_range, number, span
+from flightfaux.apps.examples.ch3 import panel_ranges, scale_claim
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -99,6 +100,8 @@ from flightfaux.telemetry import plots
 
 MATHIEU_DT_S, MATHIEU_HORIZON_S = 0.01, 20.0
 DISC_DT_S, DISC_HORIZON_S = 0.01, 120.0
+#: Span of the disc's Figs. 4.4 and 4.8 [s] (the runs go on to DISC_HORIZON_S).
+DISC_FIGURE_S = 60.0
 BEAM_DT_S, BEAM_HORIZON_S = 5e-4, 3.0
 #: Initial modal state of the beam (a choice): f_1 = 0.05 m, all else at rest.
 BEAM_X0 = np.eye(10)[0] * 0.05
@@ -181,17 +184,19 @@ def _pareto_figure(pareto: dict, title: str):
     return plots.pareto(curves, title)
 
 
-def regulated(trajs: dict[str, Trajectory]) -> dict[str, dict]:
-    """Each run judged as a regulator: ||x(t_end)|| < REGULATION_FRACTION ||x0||."""
+def regulated(trajs: dict[str, Trajectory], figure_s: float | None = None) -> dict[str, dict]:
+    """Each run judged as a regulator: ||x(t_end)|| < REGULATION_FRACTION ||x0||; with the
+    ranges of its states and input over the figure's first ``figure_s`` (all by default)."""
     x0 = next(iter(trajs.values())).x[0]
     tol = REGULATION_FRACTION * np.linalg.norm(x0)
-    return {k: regulation_variant(tr, np.eye(len(x0)), tol, u_range=finite_range(tr.u[:, 0]))
+    return {k: regulation_variant(tr, np.eye(len(x0)), tol, u_range=finite_range(tr.u[:, 0]),
+                                 **panel_ranges(tr, figure_s))
             for k, tr in trajs.items()}
 
 
 def _stabilisation_output(name: str, trajs: dict[str, Trajectory], pareto: dict, notes: list,
-                          phase: bool) -> ExampleOutput:
-    variants = regulated(trajs)
+                          phase: bool, figure_s: float | None = None) -> ExampleOutput:
+    variants = regulated(trajs, figure_s)
     closed = {k: v for k, v in trajs.items() if k != "open loop"}
     figures = {"states": plots.phase(closed, f"{name}: phase portrait") if phase
                else plots.states(closed, f"{name}: states"),
@@ -242,7 +247,8 @@ def _disc_example(output: bool) -> ExampleOutput:
              f"{how}; step {DISC_DT_S} s over {DISC_HORIZON_S:g} s (chosen)",
              f"'converged' means ||x(t_end)|| < {REGULATION_FRACTION:g} ||x0||; Pareto over "
              f"{PARETO_SIZE} R2 in [10, 100]"]
-    return _stabilisation_output("Rotating disc", trajs, pareto, notes, phase=False)
+    return _stabilisation_output("Rotating disc", trajs, pareto, notes, phase=False,
+                                 figure_s=DISC_FIGURE_S)
 
 
 @example("4.1", "Mathieu equation: FPRE full-state stabilisation, P0 = 0, I, 10I")
@@ -676,3 +682,32 @@ claim("4.7d", "4.7", "Fig. 4.18",
           "550-7300 for every R2 from 1e2 to 1e8 (computed); the figure's scales need a gain "
           "from the start, e.g. Fig. 4.17's Pa,0 = Pa, R2 = 1e8 (docs/examples.md, 4.7)",
       test=T4 + "test_example_4_7_harmonic_case_from_identity_has_a_large_transient")
+
+#: The state and input panels of Figs. 4.2 (a), 4.4, 4.6 and 4.8: (summary key, index, axis,
+#: tick) as in :func:`~flightfaux.apps.examples.ch3.panel_fits`.
+STATE_PANELS = {
+    "4.1e": ("Fig. 4.2 (a)", {"x1": ("x_ranges", 0, (-0.5, 2.5), 0.5),
+                              "x2": ("x_ranges", 1, (-2.0, 2.0), 0.5)}, ""),
+    "4.2c": ("Fig. 4.4", {**{f"x{i + 1}": ("x_ranges", i, (-1.0, 1.0), 1.0) for i in range(4)},
+                          "u": ("u_ranges", 0, (-0.8, 0.4), 0.6)}, ""),
+    "4.3c": ("Fig. 4.6", {"x1": ("x_ranges", 0, (-0.5, 2.5), 0.5),
+                          "x2": ("x_ranges", 1, (-1.5, 2.0), 0.5),
+                          "u": ("u_ranges", 0, (-0.4, 1.2), 0.2)},
+             "x1 dips below the axis's -0.5 for every P0 (to -0.565, -0.582, -0.619 for 0, I, "
+             "10 I), x2 below its -1.5 for P0 = 10 I (-1.58; P0 = 0 and I's -1.33 and -1.44 "
+             "fit), and u peaks at 0.995 (P0 = I), short of the top interval (1, 1.2]; u's "
+             "lower end fits. The plant starts from Example 4.1's x0 = [2, 2] and the estimate "
+             "from 0, a reading of the printed x(0) = 0 that these transients depend on"),
+    "4.4c": ("Fig. 4.8", {"x1": ("x_ranges", 0, (-2.0, 2.0), 2.0),
+                          "x2": ("x_ranges", 1, (-2.0, 2.0), 2.0),
+                          "x3": ("x_ranges", 2, (-5.0, 5.0), 5.0),
+                          "x4": ("x_ranges", 3, (-2.0, 2.0), 2.0),
+                          "u": ("u_ranges", 0, (-0.5, 2.0), 0.5)},
+             "the states fit their axes (x3 only loosely: its peak 1.5 would get +-2, not the "
+             "figure's +-5), but u peaks at 1.13 (P0 = 10 I; 0.58 and 0.67 for 0 and I), below "
+             "the top interval (1.5, 2]. The disc's C and spin rate, which the transient "
+             "depends on, are not printed (docs/examples.md, 4.4)"),
+}
+for _id, (_fig, _panels, _why) in STATE_PANELS.items():
+    scale_claim(_id, _fig, _panels, tuple(P0_SCALES), T4 + "test_state_and_input_scales_of_"
+                "figs_4_2_4_4_4_6_and_4_8", _why)
