@@ -30,6 +30,9 @@ feedback (-17.3, -18.5) respects and (3.64)'s (-22.9, -22.6) undercuts, so the
 two figures were not drawn with one B.  ln||Pa,k - Pa|| falls from 13 to the
 round-off floor (-18.5 to -17, 6e-14 of ||Pa||) by k ~ 300; Fig. 3.5's floor, above
 -10 (1e-10 of ||Pa|| or more), is the accuracy of the thesis's reference Pa.
+The state panels match the figures in part: the FPRE's transient from Pa,0 = I8
+leaves Fig. 3.4's x3 and x4 axes and Fig. 3.9's x4 and u axes, which the ARE
+loops keep to except x3 in Fig. 3.4 (claims 3.1d, 3.2c).
 """
 
 from __future__ import annotations

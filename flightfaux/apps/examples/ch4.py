@@ -47,6 +47,9 @@ What the examples find (their claims, at the end of this module, say it in numbe
 - FPRE stabilises the Mathieu equation, whose open loop diverges, and the disc
   (in 120 s), from P0 = 0, I and 10 I, full state and output feedback.  The
   Pareto curves leave the thesis's axes in 4.1, 4.3, 4.4 and 4.5 (4.2's stay).
+- The state and input panels: Figs. 4.2 (a) and 4.4 are filled as drawn; in
+  Fig. 4.6 x1 and x2 (P0 = 10 I) dip below their axes and u stops short of its
+  top interval, in Fig. 4.8 u does (peak 1.13 on an axis to 2).
 - Example 4.5 with the printed positions: x_a = L/4 is a node of mode 4 and
   x_s = L/3 a node of mode 3, so mode 4 is uncontrollable and mode 3
   unobservable; the ARE has no stabilising solution, yet the FPRE runs (those
