@@ -58,6 +58,16 @@ def check(work: Path) -> int:
     return 0
 
 
+def _shrink(png: Path) -> None:
+    """The same picture in 256 colours: a quarter of the bytes, and the viewer's flat colours
+    and thin lines survive it."""
+    from PIL import Image
+
+    with Image.open(png) as image:
+        small = image.convert("RGB").quantize(256)
+    small.save(png, optimize=True)
+
+
 def screenshots(work: Path) -> None:
     IMG.mkdir(parents=True, exist_ok=True)
     runs = {}
@@ -80,6 +90,7 @@ def screenshots(work: Path) -> None:
         with rerun_render.headless_viewer() as viewer:
             rerun_render.show(viewer, work / rrd, t, timeline)
             viewer.save_screenshot(str(IMG / png))
+        _shrink(IMG / png)
         print(f"wrote docs/img/{png} ({rrd} at {timeline} {t:g})")
 
 
