@@ -42,6 +42,7 @@ import ctypes
 import hashlib
 import io
 import json
+import logging
 import math
 import os
 import re
@@ -502,9 +503,12 @@ def _dask_client(stack: ExitStack, workers: int, scheduler: str | None, timeout_
     from distributed import Client, LocalCluster
 
     if scheduler is None:
+        # silence_logs: a point's failure reaches the sweep through its future; what the local
+        # workers would log is Dask's own, e.g. a heartbeat's traceback when a signal stops the
+        # cluster under it, which is no error of the sweep's.
         cluster = stack.enter_context(LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None))
+            dashboard_address=None, silence_logs=logging.CRITICAL))
         return stack.enter_context(Client(cluster))
     try:
         return stack.enter_context(Client(scheduler, timeout=timeout_s))

@@ -155,7 +155,16 @@ def test_progress_draws_on_a_terminal_only():
         bar.update(0.0, 60.0)
         bar.update(30.0, 60.0)
     tty.close()
-    drawn = os.read(master, 4096).decode()
+    chunks = []
+    while True:  # a pty hands over what was written in pieces: read to its end
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # EIO: the other end is closed and all it wrote has been read
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    drawn = b"".join(chunks).decode()
     os.close(master)
     assert drawn.startswith("\rfly [") and drawn.endswith("\n")
     assert "t = 0.0/60.0 s" in drawn  # the first update draws; the second comes within REDRAW_S
