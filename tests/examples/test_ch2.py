@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, RICCATI_GAP
 from flightfaux.apps.examples import ch2
+from flightfaux.apps.examples.readings import fills_axis, finite_range
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.apps.examples.riccati_curves import bpre_schedule, sampled_loop_step
 from flightfaux.control import RiccatiLaw
@@ -104,10 +105,10 @@ def test_examples_2_1_and_2_3_ln_gap_fills_the_thesis_axes():
     # outer tick intervals.  log10 would put (2.31)'s minimum at -17, not in [-40, -30).
     _, _, _, bpre = ch2.theorem_curves("bpre")
     _, _, _, fpre = ch2.theorem_curves("fpre", horizons=(10.0,))
-    assert ch2.fills_axis(*bpre["2.30"], (-30.0, 10.0), 10.0)
-    assert ch2.fills_axis(*bpre["2.31"], (-40.0, 10.0), 10.0)
-    assert ch2.fills_axis(*fpre["2.30"], (-15.0, 5.0), 5.0)
-    assert ch2.fills_axis(*fpre["2.31"], (-40.0, 10.0), 10.0)
+    assert fills_axis(*bpre["2.30"], (-30.0, 10.0), 10.0)
+    assert fills_axis(*bpre["2.31"], (-40.0, 10.0), 10.0)
+    assert fills_axis(*fpre["2.30"], (-15.0, 5.0), 5.0)
+    assert fills_axis(*fpre["2.31"], (-40.0, 10.0), 10.0)
     # Example 2.3's mirror image, as the example reports it (closed forms; 1e-12 is round-off).
     assert max(ch2.mirror_gap(("2.30", "2.31"), 10.0).values()) < 1e-12
 
@@ -196,7 +197,7 @@ def test_example_2_5_ln_gap_reaches_the_bottom_of_fig_2_7():
     fpre = [ch2.log_gap(riccati.fpre_closed_form(A, B, I4, 1.0, P0, t), P)
             for P0 in (I4, 0 * I4, P + I4)]
     for curves in (bpre, fpre):
-        assert -30.0 <= ch2.finite_range(*curves)[0] < -20.0
+        assert -30.0 <= finite_range(*curves)[0] < -20.0
 
 
 def test_example_2_5_pareto_claims():
@@ -229,11 +230,11 @@ def test_example_2_6_bpre_tf_3_diverges_at_tf_and_fpre_recovers():
     assert start == 0.0 and 1.4 <= end <= 2.0
     assert fpre["traj"].final_state_norm() < 1e-4
     # The levels of Figs. 2.10 (c)-(f), 2.11 (b), (c): the curves fill the thesis's axes.
-    assert ch2.fills_axis(*ch2.finite_range(short["log_gap"]), (-2.0, 6.0), 2.0)  # far from P
+    assert fills_axis(*finite_range(short["log_gap"]), (-2.0, 6.0), 2.0)  # far from P
     for res in (long_, fpre):
-        assert ch2.fills_axis(*ch2.finite_range(res["log_gap"]), (-30.0, 10.0), 10.0)
+        assert fills_axis(*finite_range(res["log_gap"]), (-30.0, 10.0), 10.0)
     for res in (short, long_, fpre):
-        assert ch2.fills_axis(*ch2.finite_range(res["spectral_abscissa"]), (-2.0, 6.0), 2.0)
+        assert fills_axis(*finite_range(res["spectral_abscissa"]), (-2.0, 6.0), 2.0)
     # The BPRE states stay inside Fig. 2.10 (a), (b)'s axes.
     assert -6.0 <= short["traj"].x.min() and short["traj"].x.max() <= 4.0
     assert np.abs(long_["traj"].x).max() <= 4.0

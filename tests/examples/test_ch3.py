@@ -8,7 +8,11 @@ import pytest
 from flightfaux import riccati
 from flightfaux.apps.claims import RICCATI_GAP, TRACKING_FRACTION
 from flightfaux.apps.examples import ch3
-from flightfaux.apps.examples.ch2 import fills_axis
+from flightfaux.apps.examples.readings import (
+    fills_axis,
+    panel_fits,
+    panel_ranges,
+)
 from flightfaux.apps.examples.registry import run_example
 from flightfaux.control import InternalModelControl
 from flightfaux.models import two_mass
@@ -98,8 +102,8 @@ def test_error_levels_of_figs_3_4_and_3_9(levels):
 
 def fits(trajs, panels):
     """Which panels of a figure the runs' curves fill (claims 3.1d, 3.2c)."""
-    summary = {"variants": {k: ch3.panel_ranges(tr) for k, tr in trajs.items()}}
-    return {label: ok for label, (_, ok) in ch3.panel_fits(summary, panels, trajs).items()}
+    summary = {"variants": {k: panel_ranges(tr) for k, tr in trajs.items()}}
+    return {label: ok for label, (_, ok) in panel_fits(summary, panels, trajs).items()}
 
 
 def test_state_and_input_scales_of_figs_3_4_and_3_9(all_runs):

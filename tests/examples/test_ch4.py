@@ -8,8 +8,12 @@ from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION
-from flightfaux.apps.examples import ch3, ch4
-from flightfaux.apps.examples.ch2 import fills_axis
+from flightfaux.apps.examples import ch4
+from flightfaux.apps.examples.readings import (
+    fills_axis,
+    panel_fits,
+    panel_ranges,
+)
 from flightfaux.apps.examples.registry import available, run_example
 from flightfaux.models import flexible_beam, mathieu, rotating_disc
 
@@ -56,9 +60,9 @@ def test_state_and_input_scales_of_figs_4_2_4_4_4_6_and_4_8(mathieu_full):
                for id, output in (("4.2c", False), ("4.4c", True))}}
     fits = {}
     for id, (trajs, span_s) in runs.items():
-        summary = {"variants": {k: ch3.panel_ranges(tr, span_s) for k, tr in trajs.items()}}
+        summary = {"variants": {k: panel_ranges(tr, span_s) for k, tr in trajs.items()}}
         fits[id] = {label: ok for label, (_, ok) in
-                    ch3.panel_fits(summary, ch4.STATE_PANELS[id][1], trajs).items()}
+                    panel_fits(summary, ch4.STATE_PANELS[id][1], trajs).items()}
     # Figs. 4.2 (a) and 4.4: every panel filled.
     assert all(fits["4.1e"].values()) and all(fits["4.2c"].values())
     # Fig. 4.6: x1 below -0.5 for every P0, x2 below -1.5 for P0 = 10 I only, u short of 1.
@@ -237,7 +241,7 @@ def test_example_4_7_oscillator_at_the_stiffness_frequency_removes_that_residual
 
 def test_error_panels_of_examples_4_6_and_4_7_fill_the_thesis_axes():
     # The panels' extremes must fall in the outer tick intervals of the thesis's axes
-    # (ch2.fills_axis).  4.6 over 10 s of its 60: its lowest sample lies at 4.7 s, where q
+    # (readings.fills_axis).  4.6 over 10 s of its 60: its lowest sample lies at 4.7 s, where q
     # crosses the zero command just before the step; 4.7's runs at full length.
     cases = ch4.internal_model_cases()
     runs = {"4.6": ch4.tracking_runs(horizon_s=10.0),

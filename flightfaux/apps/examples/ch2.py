@@ -60,6 +60,7 @@ from scipy.integrate import solve_ivp
 
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, RICCATI_GAP, claim
+from flightfaux.apps.examples.readings import finite_range, number, span
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -81,22 +82,8 @@ X0_CHOSEN = np.array([1.0, 1.0])
 PARETO_R2 = tuple(np.logspace(-1.0, 1.0, 9))
 
 
-def fills_axis(lo: float, hi: float, axis: tuple[float, float], tick: float) -> bool:
-    """True if data spanning [lo, hi] would get the thesis's axis from Matlab's default limits.
-
-    Those limits are the ticks just outside the data, so the data's minimum lies in
-    the lowest tick interval [axis[0], axis[0] + tick) and its maximum in the
-    highest, (axis[1] - tick, axis[1]].
-    """
-    a, b = axis
-    return bool(a <= lo < a + tick and b - tick < hi <= b)
 
 
-def finite_range(*curves) -> list[float]:
-    """[min, max] over the finite values of the curves (an exact zero gap plots nothing)."""
-    values = np.concatenate([np.ravel(c) for c in curves])
-    values = values[np.isfinite(values)]
-    return [float(values.min()), float(values.max())]
 
 
 # ---- quantities the figures plot --------------------------------------------------------
@@ -590,14 +577,8 @@ def example_2_6() -> ExampleOutput:
 T2 = "tests/examples/test_ch2.py::"
 
 
-def number(x) -> str:
-    """A measured number as the claims print it: three significant digits."""
-    return f"{x:.3g}"
 
 
-def span(r) -> str:
-    """[min, max] as the claims print it."""
-    return f"[{number(r[0])}, {number(r[1])}]"
 
 
 def _spans(intervals_s) -> str:

@@ -41,7 +41,11 @@ import numpy as np
 
 from flightfaux import riccati
 from flightfaux.apps.claims import TRACKING_FRACTION, TRACKING_WINDOW, claim
-from flightfaux.apps.examples.ch2 import fills_axis, finite_range
+from flightfaux.apps.examples.readings import (
+    finite_range,
+    panel_ranges,
+    scale_claim,
+)
 from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant
 from flightfaux.control import InternalModelControl, RiccatiLaw, in_series, oscillator
 from flightfaux.control.internal_model import augmented
@@ -125,47 +129,10 @@ def error_levels(tr: Trajectory) -> dict:
             "peak_u": float(np.abs(tr.u).max())}
 
 
-def panel_ranges(tr: Trajectory, span_s: float | None = None) -> dict:
-    """[min, max] of each state and each input over the first ``span_s`` of the run (all of
-    it by default): what a figure's state and input panels draw."""
-    n = tr.steps if span_s is None else min(tr.steps, round(span_s / tr.dt))
-    return {"x_ranges": [finite_range(x) for x in tr.x[:n + 1].T],
-            "u_ranges": [finite_range(u) for u in tr.u[:n].T]}
 
 
-def panel_fits(s: dict, panels: dict, names) -> dict[str, tuple[list[float], bool]]:
-    """Per figure panel: the joint [min, max] of the curves ``names`` draw on it, and whether
-    it gets the thesis's axis (:func:`~flightfaux.apps.examples.ch2.fills_axis`).
-
-    ``panels`` maps a panel's label to (key, index, axis, tick): key "x_ranges" or "u_ranges"
-    of the variants' summaries, index the state or input.
-    """
-    out = {}
-    for label, (key, i, axis, tick) in panels.items():
-        lo = min(s["variants"][k][key][i][0] for k in names)
-        hi = max(s["variants"][k][key][i][1] for k in names)
-        out[label] = ([lo, hi], fills_axis(lo, hi, axis, tick))
-    return out
 
 
-def scale_claim(id: str, where: str, panels: dict, names, test: str, why: str = ""):
-    """A claim on a figure's state and input axes: each panel's axis (from ``panels``, as in
-    :func:`panel_fits`) against the peaks of the curves ``names``; a ``why`` makes it differ."""
-    def axes(p):
-        return ", ".join(f"{label} [{a:g}, {b:g}]" for label, (_, _, (a, b), _) in p.items())
-
-    def finds(s):
-        def curve(k, key, i):
-            lo, hi = s["variants"][k][key][i]
-            return f"{k} [{lo:.3g}, {hi:.3g}]"
-        return "; ".join(
-            f"{label} [{lo:.3g}, {hi:.3g}] {'fills it' if ok else 'does not'} ("
-            + ", ".join(curve(k, *panels[label][:2]) for k in names) + ")"
-            for label, ((lo, hi), ok) in panel_fits(s, panels, names).items())
-
-    claim(id, id[:3], where, "the curves fill the axes " + axes(panels)
-          + " (data extremes in the outer tick intervals)", finds, test=test,
-          **(dict(verdict="differs", why=why) if why else {}))
 
 
 def _output(output_feedback: bool, title: str, extra: dict) -> ExampleOutput:

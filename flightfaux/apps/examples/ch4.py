@@ -77,9 +77,19 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, TRACKING_WINDOW, claim
-from flightfaux.apps.examples.ch2 import finite_range, number, span
-from flightfaux.apps.examples.ch3 import panel_ranges, scale_claim
+from flightfaux.apps.claims import (
+    REGULATION_FRACTION,
+    TRACKING_FRACTION,
+    TRACKING_WINDOW,
+    claim,
+)
+from flightfaux.apps.examples.readings import (
+    finite_range,
+    number,
+    panel_ranges,
+    scale_claim,
+    span,
+)
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, claim
+from flightfaux.apps.examples.readings import number
 from flightfaux.apps.examples.registry import (
     ExampleOutput,
     example,
@@ -370,9 +371,6 @@ def example_5_5() -> ExampleOutput:
 
 # ---- the thesis's claims (flightfaux.apps.claims) ------------------------------------
 
-def num(value) -> str:
-    """A summary number in a report row: three significant digits, or what the run wrote."""
-    return f"{value:.3g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
 def regulation_finds(labels=None, keys: tuple[str, ...] = ()):
@@ -382,10 +380,10 @@ def regulation_finds(labels=None, keys: tuple[str, ...] = ()):
         rows = []
         for label in labels or list(v):
             e = v[label]
-            more = "".join(f", {k} {num(e[k])}" for k in keys)
+            more = "".join(f", {k} {number(e[k])}" for k in keys)
             rows.append(f"{label}: {'converged' if e['converged'] else 'NOT converged'} "
-                        f"(||x_N|| {num(e['final_error'])}{more})" + (f" [{e['failure']}]" if e["failure"] else ""))
-        return f"tolerance {num(tol)}; " + "; ".join(rows)
+                        f"(||x_N|| {number(e['final_error'])}{more})" + (f" [{e['failure']}]" if e["failure"] else ""))
+        return f"tolerance {number(tol)}; " + "; ".join(rows)
     return finds
 
 
@@ -396,23 +394,23 @@ def pareto_finds(summary: dict) -> str:
         ok = [p for p in points if p["converged"]]
         Js, Jc = np.array([p["Js"] for p in ok]), np.array([p["Jc"] for p in ok])
         trade = bool(np.all(np.diff(Js) > 0) and np.all(np.diff(Jc) < 0))
-        rows.append(f"{sdc}: {len(ok)}/{len(points)} converged points, Js {num(Js.min())}-{num(Js.max())}, "
-                    f"Jc {num(Jc.min())}-{num(Jc.max())}, "
+        rows.append(f"{sdc}: {len(ok)}/{len(points)} converged points, Js {number(Js.min())}-{number(Js.max())}, "
+                    f"Jc {number(Jc.min())}-{number(Jc.max())}, "
                     + ("Js rises as Jc falls" if trade else "NOT a monotone tradeoff"))
     return "; ".join(rows)
 
 
 def _first_input_finds(summary: dict) -> str:
     v = summary["variants"]
-    return "; ".join(f"{s}: u0 {num(v[s]['u0'])}, max|u| {num(v[s]['u_peak'])}, min x2 {num(v[s]['x2_min'])}, "
-                     f"Js {num(v[s]['Js'])}" for s in v)
+    return "; ".join(f"{s}: u0 {number(v[s]['u0'])}, max|u| {number(v[s]['u_peak'])}, min x2 {number(v[s]['x2_min'])}, "
+                     f"Js {number(v[s]['Js'])}" for s in v)
 
 
 def tracking_finds(summary: dict) -> str:
     """``finds`` of a tracking claim: max |z| over the last part of each run against the tolerance."""
     v, tol = summary["variants"], summary["tolerance"]
-    return f"tolerance {num(tol)} of the amplitude; " + "; ".join(
-        f"{k}: max|z| {num(e['final_error'])} ({'converged' if e['converged'] else 'NOT converged'})"
+    return f"tolerance {number(tol)} of the amplitude; " + "; ".join(
+        f"{k}: max|z| {number(e['final_error'])} ({'converged' if e['converged'] else 'NOT converged'})"
         for k, e in v.items())
 
 

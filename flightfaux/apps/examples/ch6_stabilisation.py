@@ -24,13 +24,13 @@ from flightfaux.apps.claims import claim
 from flightfaux.apps.examples import ch5
 from flightfaux.apps.examples.ch5 import (
     RTAC_TOL,
-    num,
     pareto_finds,
     regulation_finds,
     rtac_full_state,
     rtac_output_feedback,
     vdp_stabilisation,
 )
+from flightfaux.apps.examples.readings import number
 from flightfaux.apps.examples.registry import ExampleOutput, example
 
 # Horizons in steps, read off Figs. 6.1 and 6.4.
@@ -80,19 +80,19 @@ def example_6_4() -> ExampleOutput:
 
 def _cart_only_finds(summary: dict) -> str:
     v = summary["variants"]
-    return f"cart tolerance {num(ch5.CART_TOL)}; " + "; ".join(
-        f"{s}: cart {num(v[f'cart/{s}']['final_error'])} "
+    return f"cart tolerance {number(ch5.CART_TOL)}; " + "; ".join(
+        f"{s}: cart {number(v[f'cart/{s}']['final_error'])} "
         f"({'at rest' if v[f'cart/{s}']['converged'] else 'NOT at rest'}), ||x_N|| "
-        f"{num(v[f'cart/{s}']['state_norm'])}, arm {num(v[f'cart/{s}']['arm_angle_rad'])} rad "
-        f"turning at {num(v[f'cart/{s}']['arm_rate_radps'])} rad/s" for s in ch5.RTAC_SDCS)
+        f"{number(v[f'cart/{s}']['state_norm'])}, arm {number(v[f'cart/{s}']['arm_angle_rad'])} rad "
+        f"turning at {number(v[f'cart/{s}']['arm_rate_radps'])} rad/s" for s in ch5.RTAC_SDCS)
 
 
 def _jacobian_finds(summary: dict) -> str:
     v = summary["variants"]
     return "cart+arm measured: " + "; ".join(
-        f"{s}: Js {num(v[f'cart+arm/{s}']['Js'])}, ||x|| at 10000 steps "
-        f"{num(v[f'cart+arm/{s}']['x_norm_thesis_horizon'])}, at the end "
-        f"{num(v[f'cart+arm/{s}']['final_error'])}" for s in ch5.RTAC_SDCS)
+        f"{s}: Js {number(v[f'cart+arm/{s}']['Js'])}, ||x|| at 10000 steps "
+        f"{number(v[f'cart+arm/{s}']['x_norm_thesis_horizon'])}, at the end "
+        f"{number(v[f'cart+arm/{s}']['final_error'])}" for s in ch5.RTAC_SDCS)
 
 
 T6 = "tests/examples/test_ch6_stabilisation.py::"

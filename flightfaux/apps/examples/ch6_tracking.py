@@ -57,8 +57,14 @@ import numpy as np
 
 from flightfaux import riccati
 from flightfaux.apps.claims import REGULATION_FRACTION, TRACKING_FRACTION, claim
-from flightfaux.apps.examples.ch5 import num, tracking_finds
-from flightfaux.apps.examples.registry import ExampleOutput, example, tracking_variant, variant
+from flightfaux.apps.examples.ch5 import tracking_finds
+from flightfaux.apps.examples.readings import number
+from flightfaux.apps.examples.registry import (
+    ExampleOutput,
+    example,
+    tracking_variant,
+    variant,
+)
 from flightfaux.control import (
     InternalModel,
     InternalModelControl,
@@ -658,7 +664,7 @@ def _levels_finds(labels=None):
     """``finds`` of an ln|z| claim: each run's max |z| over its last 10 % and its natural log."""
     def finds(summary: dict) -> str:
         v = summary["variants"]
-        return "; ".join(f"{k}: max|z| {num(v[k]['final_error'])} (ln {num(v[k]['ln_final_error'])})"
+        return "; ".join(f"{k}: max|z| {number(v[k]['final_error'])} (ln {number(v[k]['ln_final_error'])})"
                          for k in labels or v)
     return finds
 
@@ -668,7 +674,7 @@ def _input_finds(*groups: str):
     def finds(summary: dict) -> str:
         v = summary["variants"]
         return " | ".join(f"{group}: " + "; ".join(
-            f"{k.split()[0]}: max|u| late {num(e['u_peak_late'])}, max|z| {num(e['final_error'])}"
+            f"{k.split()[0]}: max|u| late {number(e['u_peak_late'])}, max|z| {number(e['final_error'])}"
             for k, e in v.items() if k.endswith(f" {group}")) for group in groups)
     return finds
 
@@ -680,37 +686,37 @@ def _map_finds(summary: dict) -> str:
     cols = []
     for j, om in enumerate(m["omegas_rad_per_sample"]):
         best = amps[ok[:, j]].max() if ok[:, j].any() else None
-        cols.append(f"{om * 1e3:.1f}e-3: largest followed {num(best)} m, "
-                    f"least max|z|/a {num(float(np.min(err[:, j])))}")
+        cols.append(f"{om * 1e3:.1f}e-3: largest followed {number(best)} m, "
+                    f"least max|z|/a {number(float(np.min(err[:, j])))}")
     return f"{int(ok.sum())}/{ok.size} points followed; " + "; ".join(cols)
 
 
 def _initial_condition_finds(summary: dict) -> str:
     v = summary["variants"]
     return (f"Pa0=I: {v['Pa0=I']['failure'] or 'completed'}; Pa0=Pa: max|z| "
-            f"{num(v['Pa0=Pa']['final_error'])} ({'converged' if v['Pa0=Pa']['converged'] else 'NOT converged'}); "
+            f"{number(v['Pa0=Pa']['final_error'])} ({'converged' if v['Pa0=Pa']['converged'] else 'NOT converged'}); "
             f"(3.45) from I first stabilises Aa(x0), Ba(x0) at k = "
             f"{summary['first_stabilising_step_from_identity']}")
 
 
 def _vdp_doa_finds(summary: dict) -> str:
     v = summary["variants"]["output"]
-    return (f"{num(100 * v['fraction_converged'])} % of the starts converge (worst max|z| "
-            f"{num(v['final_error'])}); the states end at {np.round(summary['end_state_mean'], 4).tolist()} "
-            f"(spread {num(float(np.max(summary['end_state_spread'])))})")
+    return (f"{number(100 * v['fraction_converged'])} % of the starts converge (worst max|z| "
+            f"{number(v['final_error'])}); the states end at {np.round(summary['end_state_mean'], 4).tolist()} "
+            f"(spread {number(float(np.max(summary['end_state_spread'])))})")
 
 
 def _bb_grid_finds(summary: dict) -> str:
     v = summary["variants"]
     x1 = summary["x1_0_m"]
-    return (f"{len(x1)} x {len(summary['x2_0_mps'])} starts, x1,0 {num(x1[0])}-{num(x1[-1])} m: " + "; ".join(
-        f"{fb}: {num(100 * v[fb]['fraction_converged'])} % converge, largest |theta| of a converging "
-        f"run {num(v[fb]['theta_max_converged_rad'])} rad" for fb in ("full-state", "output")))
+    return (f"{len(x1)} x {len(summary['x2_0_mps'])} starts, x1,0 {number(x1[0])}-{number(x1[-1])} m: " + "; ".join(
+        f"{fb}: {number(100 * v[fb]['fraction_converged'])} % converge, largest |theta| of a converging "
+        f"run {number(v[fb]['theta_max_converged_rad'])} rad" for fb in ("full-state", "output")))
 
 
 def _bb_position_finds(summary: dict) -> str:
     v = summary["variants"]
-    return "; ".join(f"{k.split()[-1]}: ||x_N|| {num(e['final_error'])} "
+    return "; ".join(f"{k.split()[-1]}: ||x_N|| {number(e['final_error'])} "
                      f"({'converged' if e['converged'] else 'NOT converged'})"
                      for k, e in v.items() if k.startswith("position-only"))
 
