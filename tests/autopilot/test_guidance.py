@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from flightfaux.autopilot import guidance
-from flightfaux.autopilot.dual_loop import AIRSPEED, INNER_FF, OUTER_FF
+from flightfaux.autopilot.dual_loop import INNER_FF, OUTER_FF
 from flightfaux.models.tactical_uav.parameters import TacticalUAV, isa_density_kgpm3
 from flightfaux.models.tactical_uav.state import STATE_SIZE, StateIndex
 from flightfaux.models.tactical_uav.trim import level_turn_trim

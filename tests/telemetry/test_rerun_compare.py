@@ -63,7 +63,7 @@ def test_each_run_is_named_by_controller_and_seed_in_one_recording(runs, compare
         texts = [x for bt in rec.temporal[f"{base}/events"] for x in rec.flat(bt, "TextLog:text")]
         assert f"turn entry ({name.split()[0].lower()})" in texts
     # one panel overlays the runs: the altitude view holds both runs' altitude
-    assert [f"runs/SDRE\\ seed\\ 1/plots/altitude/**", f"runs/FPRE\\ seed\\ 7/plots/altitude/**"] in rec.view_contents
+    assert ["runs/SDRE\\ seed\\ 1/plots/altitude/**", "runs/FPRE\\ seed\\ 7/plots/altitude/**"] in rec.view_contents
     kinds = [k for k, _ in rec.views]
     assert "3D" in kinds and "Map" in kinds
 
